@@ -1,0 +1,1 @@
+"""Global and local planners; they see the world only through arrays and plain types."""

@@ -1,0 +1,328 @@
+"""One grid search that is A* and Dijkstra both, parameterised by heuristic and tie-break.
+
+The search runs on an 8-connected grid without corner cutting (a diagonal step needs both
+orthogonal neighbours free; the MovingAI convention) or a 4-connected one. The open list is
+an indexed binary heap with decrease-key, compiled with numba (cached to disk).
+"""
+
+from __future__ import annotations
+
+import enum
+import functools
+import math
+import time
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from planners.types import PlanResult, PlanStatus
+from worlds.grid import Cell, OccupancyGrid
+
+SQRT2 = math.sqrt(2.0)
+_EPS = 1e-9
+
+
+class Heuristic(enum.IntEnum):
+    """h(x) to the goal: eqs. (2), (3), (4) of the paper, zero for Dijkstra, eq. (6) literally."""
+
+    ZERO = 0
+    MANHATTAN = 1
+    EUCLIDEAN = 2
+    OCTILE = 3
+    PAPER_ANGLE = 4
+
+
+class TieBreak(enum.IntEnum):
+    """Order among open nodes of equal f."""
+
+    NONE = 0
+    CROSS_TRACK = 1
+
+
+HEURISTIC_NAMES = {
+    "zero": Heuristic.ZERO,
+    "manhattan": Heuristic.MANHATTAN,
+    "euclidean": Heuristic.EUCLIDEAN,
+    "octile": Heuristic.OCTILE,
+    "paper-angle": Heuristic.PAPER_ANGLE,
+}
+TIE_BREAK_NAMES = {"none": TieBreak.NONE, "cross-track": TieBreak.CROSS_TRACK}
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """The parameters that make one grid search a particular planner.
+
+    ``alpha`` weighs the paper's angle heuristic (eq. 5); ``max_expansions`` of 0 means no
+    budget. ``reopen`` puts closed nodes back on the open list when a cheaper route reaches
+    them, which keeps an admissible but inconsistent heuristic (eq. 6) optimal.
+    """
+
+    heuristic: Heuristic = Heuristic.OCTILE
+    tie_break: TieBreak = TieBreak.CROSS_TRACK
+    connectivity: int = 8
+    alpha: float = 0.5
+    max_expansions: int = 0
+    reopen: bool = False
+
+    def __post_init__(self) -> None:
+        if self.connectivity not in (4, 8):
+            raise ValueError(f"connectivity must be 4 or 8, got {self.connectivity}")
+        if not 0.0 <= self.alpha <= 1.0:
+            raise ValueError(f"alpha must lie in [0, 1], got {self.alpha}")
+        if self.max_expansions < 0:
+            raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")
+
+
+@numba.njit(cache=True, inline="always")
+def _heuristic(x, y, gx, gy, sx, sy, kind, alpha):
+    dx = abs(x - gx)
+    dy = abs(y - gy)
+    if kind == 0:
+        return 0.0
+    if kind == 1:
+        return float(dx + dy)
+    if kind == 2:
+        return math.sqrt(float(dx * dx + dy * dy))
+    lo = min(dx, dy)
+    octile = float(dx + dy) + (SQRT2 - 2.0) * lo
+    if kind == 3:
+        return octile
+    ux = gx - sx
+    uy = gy - sy
+    vx = x - sx
+    vy = y - sy
+    if vx == 0 and vy == 0:
+        return 0.0
+    theta = math.atan2(abs(ux * vy - uy * vx), ux * vx + uy * vy)
+    return alpha * theta * octile
+
+
+@numba.njit(cache=True, inline="always")
+def _before(fa, ta, fb, tb):
+    """Heap order: smaller f first (f within 1e-9 counts as equal), then smaller tie key."""
+    if fa < fb - 1e-9:
+        return True
+    if fa > fb + 1e-9:
+        return False
+    return ta < tb
+
+
+@numba.njit(cache=True)
+def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reopen):
+    """Run the search; return (path node ids goal->start, cost, expansions, closed, status).
+
+    The grid is padded with a blocked border so neighbours need no bounds checks. The open
+    list is a binary heap with lazy deletion: a node may sit in it more than once and stale
+    entries are skipped when popped. ``status``: 0 found, 1 no path, 2 budget exhausted.
+    """
+    height, width = occ.shape
+    stride = width + 2
+    n = (height + 2) * stride
+    blocked = np.ones(n, np.uint8)
+    for y in range(height):
+        row = (y + 1) * stride + 1
+        for x in range(width):
+            blocked[row + x] = occ[y, x]
+    closed = np.zeros(n, np.uint8)
+    g = np.full(n, np.inf)
+    parent = np.empty(n, np.int32)
+    ddx = np.array([1, -1, 0, 0, 1, 1, -1, -1])
+    ddy = np.array([0, 0, 1, -1, 1, -1, 1, -1])
+    offs = ddy * stride + ddx
+    # Orthogonal neighbours a diagonal step passes between (no corner cutting).
+    side_a = np.array([0, 0, 0, 0, 1, 1, -1, -1])
+    side_b = np.array([0, 0, 0, 0, stride, -stride, stride, -stride])
+    ux = gx - sx
+    uy = gy - sy
+    # The tie key packs cross-track distance (an integer) and h below it.
+    h_scale = 1.0 / (4.0 * (width + height) + 4.0)
+    n_moves = 8 if diagonal else 4
+
+    start = (sy + 1) * stride + sx + 1
+    goal = (gy + 1) * stride + gx + 1
+    cap = 4096
+    hf = np.empty(cap, np.float64)
+    ht = np.empty(cap, np.float64)
+    hn = np.empty(cap, np.int32)
+    g[start] = 0.0
+    parent[start] = -1
+    hf[0] = _heuristic(sx, sy, gx, gy, sx, sy, kind, alpha)
+    ht[0] = 0.0
+    hn[0] = start
+    size = 1
+    expansions = 0
+    status = 1
+    while size > 0:
+        node = hn[0]
+        fnode = hf[0]
+        size -= 1
+        if size > 0:
+            lf = hf[size]
+            lt = ht[size]
+            ln = hn[size]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                right = child + 1
+                if right < size and _before(hf[right], ht[right], hf[child], ht[child]):
+                    child = right
+                if not _before(hf[child], ht[child], lf, lt):
+                    break
+                hf[i] = hf[child]
+                ht[i] = ht[child]
+                hn[i] = hn[child]
+                i = child
+            hf[i] = lf
+            ht[i] = lt
+            hn[i] = ln
+        gn = g[node]
+        if closed[node]:
+            if not reopen:
+                continue
+            x = node % stride - 1
+            y = node // stride - 1
+            if fnode > gn + _heuristic(x, y, gx, gy, sx, sy, kind, alpha) + 1e-9:
+                continue
+        closed[node] = 1
+        expansions += 1
+        if node == goal:
+            status = 0
+            break
+        if budget > 0 and expansions >= budget:
+            status = 2
+            break
+        x = node % stride - 1
+        y = node // stride - 1
+        for m in range(n_moves):
+            nb = node + offs[m]
+            if blocked[nb]:
+                continue
+            if m >= 4:
+                if blocked[node + side_a[m]] or blocked[node + side_b[m]]:
+                    continue
+                cand = gn + SQRT2
+            else:
+                cand = gn + 1.0
+            if cand >= g[nb] - 1e-12:
+                continue
+            if closed[nb]:
+                if not reopen:
+                    continue
+                closed[nb] = 0
+            g[nb] = cand
+            parent[nb] = node
+            nx = x + ddx[m]
+            ny = y + ddy[m]
+            h = _heuristic(nx, ny, gx, gy, sx, sy, kind, alpha)
+            t = 0.0
+            if tie == 1:
+                t = abs((nx - sx) * uy - (ny - sy) * ux) + h * h_scale
+            fn = cand + h
+            if size == hf.shape[0]:
+                hf = np.concatenate((hf, np.empty(size, np.float64)))
+                ht = np.concatenate((ht, np.empty(size, np.float64)))
+                hn = np.concatenate((hn, np.empty(size, np.int32)))
+            i = size
+            while i > 0:
+                up = (i - 1) >> 1
+                if not _before(fn, t, hf[up], ht[up]):
+                    break
+                hf[i] = hf[up]
+                ht[i] = ht[up]
+                hn[i] = hn[up]
+                i = up
+            hf[i] = fn
+            ht[i] = t
+            hn[i] = nb
+            size += 1
+    visited = np.empty((height, width), np.bool_)
+    for y in range(height):
+        row = (y + 1) * stride + 1
+        for x in range(width):
+            visited[y, x] = closed[row + x] != 0
+    if status != 0:
+        return np.empty(0, np.int64), math.inf, expansions, visited, status
+    count = 0
+    cur = goal
+    while cur != -1:
+        count += 1
+        cur = parent[cur]
+    path = np.empty(count, np.int64)
+    cur = goal
+    for i in range(count):
+        path[i] = (cur // stride - 1) * width + (cur % stride - 1)
+        cur = parent[cur]
+    return path, g[goal], expansions, visited, status
+
+
+@functools.cache
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the kernel once, outside any timed region."""
+    occ = np.zeros((2, 2), dtype=np.uint8)
+    occ.setflags(write=False)
+    _search_kernel(occ, 0, 0, 1, 1, 3, 1, True, 0.5, 0, False)
+
+
+def _empty_result(name: str, status: PlanStatus) -> PlanResult:
+    none = np.empty((0, 2))
+    return PlanResult(name, status, none.astype(np.int64), none, math.inf, 0, 0.0)
+
+
+def grid_search(
+    grid: OccupancyGrid, start: Cell, goal: Cell, config: SearchConfig, name: str = "search"
+) -> PlanResult:
+    """Plan from ``start`` to ``goal`` cells; failures come back as a status, not an error."""
+    start = (int(start[0]), int(start[1]))
+    goal = (int(goal[0]), int(goal[1]))
+    if not (grid.in_bounds(start) and grid.in_bounds(goal)):
+        return _empty_result(name, PlanStatus.OUT_OF_BOUNDS)
+    if not grid.is_free(start):
+        return _empty_result(name, PlanStatus.START_OCCUPIED)
+    if not grid.is_free(goal):
+        return _empty_result(name, PlanStatus.GOAL_OCCUPIED)
+    warm_up()
+    occ = grid.occupied.view(np.uint8)
+    t0 = time.perf_counter()
+    nodes, cost, expansions, expanded, code = _search_kernel(
+        occ,
+        start[0],
+        start[1],
+        goal[0],
+        goal[1],
+        int(config.heuristic),
+        int(config.tie_break),
+        config.connectivity == 8,
+        float(config.alpha),
+        int(config.max_expansions),
+        bool(config.reopen),
+    )
+    elapsed = time.perf_counter() - t0
+    if code != 0:
+        status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH
+        empty = np.empty((0, 2))
+        return PlanResult(
+            name,
+            status,
+            empty.astype(np.int64),
+            empty,
+            math.inf,
+            int(expansions),
+            elapsed,
+            expanded,
+        )
+    nodes = nodes[::-1]
+    cells = np.stack([nodes % grid.width, nodes // grid.width], axis=1)
+    return PlanResult(
+        planner=name,
+        status=PlanStatus.OK,
+        cells=cells,
+        path=grid.cell_to_world(cells),
+        cost=float(cost) * grid.resolution,
+        expansions=int(expansions),
+        time_s=elapsed,
+        expanded=expanded,
+    )

@@ -1,0 +1,89 @@
+"""Named global planners: each name is a :class:`SearchConfig` of the one grid search."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from planners.grid_search import Heuristic, SearchConfig, TieBreak, grid_search
+from planners.types import PlanResult
+from worlds.errors import AisleError
+from worlds.grid import Cell, OccupancyGrid
+
+
+class UnknownPlannerError(AisleError):
+    """A planner name that is not in the registry."""
+
+
+@dataclass(frozen=True)
+class GlobalPlanner:
+    """A named configuration of the grid search; start and goal are given per call."""
+
+    name: str
+    config: SearchConfig
+    summary: str
+
+    def plan(self, grid: OccupancyGrid, start: Cell, goal: Cell) -> PlanResult:
+        """Plan on ``grid`` from ``start`` to ``goal`` (cells ``(ix, iy)``)."""
+        return grid_search(grid, start, goal, self.config, self.name)
+
+
+_REGISTRY: dict[str, GlobalPlanner] = {
+    p.name: p
+    for p in (
+        GlobalPlanner(
+            "astar-manhattan",
+            SearchConfig(Heuristic.MANHATTAN, TieBreak.NONE),
+            "the paper's 'original A*': Manhattan heuristic on the 8-grid (inadmissible)",
+        ),
+        GlobalPlanner(
+            "astar-euclidean",
+            SearchConfig(Heuristic.EUCLIDEAN, TieBreak.NONE),
+            "A* with the Euclidean heuristic (eq. 3)",
+        ),
+        GlobalPlanner(
+            "astar-octile",
+            SearchConfig(Heuristic.OCTILE, TieBreak.NONE),
+            "A* with the octile heuristic (eq. 4), no tie-break",
+        ),
+        GlobalPlanner(
+            "astar-improved",
+            SearchConfig(Heuristic.OCTILE, TieBreak.CROSS_TRACK),
+            "improved A*: octile heuristic, ties broken toward the start-goal line",
+        ),
+        GlobalPlanner(
+            "astar-paper",
+            SearchConfig(Heuristic.PAPER_ANGLE, TieBreak.NONE, reopen=True),
+            "eq. (6) literally: f = g + alpha*theta*h' (closed nodes reopened)",
+        ),
+        GlobalPlanner(
+            "dijkstra",
+            SearchConfig(Heuristic.ZERO, TieBreak.NONE),
+            "Dijkstra: zero heuristic",
+        ),
+    )
+}
+
+DEFAULT_PLANNER = "astar-improved"
+
+
+def planner_names() -> list[str]:
+    """The registered global planner names, in registry order."""
+    return list(_REGISTRY)
+
+
+def make_planner(name: str, **overrides: Any) -> GlobalPlanner:
+    """Build a registered planner, optionally overriding fields of its :class:`SearchConfig`."""
+    try:
+        base = _REGISTRY[name]
+    except KeyError:
+        known = ", ".join(_REGISTRY)
+        raise UnknownPlannerError(f"unknown planner {name!r} (known: {known})") from None
+    if not overrides:
+        return base
+    fields = {f.name for f in dataclasses.fields(SearchConfig)}
+    bad = sorted(set(overrides) - fields)
+    if bad:
+        raise UnknownPlannerError(f"planner {name!r} has no parameter {bad[0]!r}")
+    return dataclasses.replace(base, config=dataclasses.replace(base.config, **overrides))

@@ -1,0 +1,1 @@
+"""Robot specs, kinematics and sensor models."""

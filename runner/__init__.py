@@ -1,0 +1,1 @@
+"""The simulation, the episode loop, logs and the command line."""

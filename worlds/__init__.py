@@ -1,0 +1,1 @@
+"""Scenario worlds: occupancy grids, map files, layouts."""
