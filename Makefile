@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/aisle plan worlds/maps/warehouse_96x48.map --start 1,46 --goal 94,1 --smooth --plot logs/plan.png
+	$(BIN)/aisle plan worlds/maps/warehouse_96x46.map --start 1,44 --goal 94,1 --smooth --plot logs/plan.png
 
 test: $(STAMP)
 	$(BIN)/ruff check .

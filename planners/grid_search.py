@@ -34,10 +34,17 @@ class Heuristic(enum.IntEnum):
 
 
 class TieBreak(enum.IntEnum):
-    """Order among open nodes of equal f."""
+    """Order among open nodes of equal f.
+
+    ``CROSS_TRACK`` is the paper's "draw" rule read literally: nearest the start-goal line
+    first, then smaller h. ``DEPTH_CROSS_TRACK`` puts smaller h (the deeper node) first and
+    uses the line only among equal h; on our maps it gives fewer turns and expansions, since
+    hugging the line on an 8-grid makes staircases.
+    """
 
     NONE = 0
     CROSS_TRACK = 1
+    DEPTH_CROSS_TRACK = 2
 
 
 HEURISTIC_NAMES = {
@@ -47,7 +54,11 @@ HEURISTIC_NAMES = {
     "octile": Heuristic.OCTILE,
     "paper-angle": Heuristic.PAPER_ANGLE,
 }
-TIE_BREAK_NAMES = {"none": TieBreak.NONE, "cross-track": TieBreak.CROSS_TRACK}
+TIE_BREAK_NAMES = {
+    "none": TieBreak.NONE,
+    "cross-track": TieBreak.CROSS_TRACK,
+    "depth-cross-track": TieBreak.DEPTH_CROSS_TRACK,
+}
 
 
 @dataclass(frozen=True)
@@ -60,7 +71,7 @@ class SearchConfig:
     """
 
     heuristic: Heuristic = Heuristic.OCTILE
-    tie_break: TieBreak = TieBreak.CROSS_TRACK
+    tie_break: TieBreak = TieBreak.DEPTH_CROSS_TRACK
     connectivity: int = 8
     alpha: float = 0.5
     max_expansions: int = 0
@@ -138,6 +149,8 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
     uy = gy - sy
     # The tie key packs cross-track distance (an integer) and h below it.
     h_scale = 1.0 / (4.0 * (width + height) + 4.0)
+    # ... or h and, far below it, the cross-track distance.
+    xt_scale = 1e-5 / (float(width + height) ** 2 + 1.0)
     n_moves = 8 if diagonal else 4
 
     start = (sy + 1) * stride + sx + 1
@@ -221,6 +234,8 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
             t = 0.0
             if tie == 1:
                 t = abs((nx - sx) * uy - (ny - sy) * ux) + h * h_scale
+            elif tie == 2:
+                t = h + abs((nx - sx) * uy - (ny - sy) * ux) * xt_scale
             fn = cand + h
             if size == hf.shape[0]:
                 hf = np.concatenate((hf, np.empty(size, np.float64)))

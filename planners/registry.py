@@ -49,8 +49,13 @@ _REGISTRY: dict[str, GlobalPlanner] = {
         ),
         GlobalPlanner(
             "astar-improved",
+            SearchConfig(Heuristic.OCTILE, TieBreak.DEPTH_CROSS_TRACK),
+            "improved A*: octile heuristic, f-ties to smaller h, then nearer the start-goal line",
+        ),
+        GlobalPlanner(
+            "astar-cross-track",
             SearchConfig(Heuristic.OCTILE, TieBreak.CROSS_TRACK),
-            "improved A*: octile heuristic, ties broken toward the start-goal line",
+            "octile heuristic, f-ties nearest the start-goal line first (the draw rule literally)",
         ),
         GlobalPlanner(
             "astar-paper",

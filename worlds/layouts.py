@@ -59,6 +59,30 @@ def random_grid(
     return OccupancyGrid(occ, name=f"random-{width}x{height}-{density:g}")
 
 
+def random_rectangles_grid(
+    width: int,
+    height: int,
+    count: int,
+    max_side: int,
+    rng: np.random.Generator,
+    keep_free: tuple[Cell, ...] = (),
+) -> OccupancyGrid:
+    """``count`` axis-aligned rectangles with sides 1..``max_side`` cells, placed at random."""
+    occ = np.zeros((height, width), dtype=bool)
+    for _ in range(count):
+        w, h = rng.integers(1, max_side + 1, size=2)
+        x, y = rng.integers(0, width), rng.integers(0, height)
+        occ[y : y + h, x : x + w] = True
+    for ix, iy in keep_free:
+        occ[iy, ix] = False
+    return OccupancyGrid(occ, name=f"rectangles-{width}x{height}-{count}")
+
+
+def paper_exp1_cells() -> tuple[Cell, ...]:
+    """The eight start and goal cells of experiment 1, 0-based."""
+    return tuple(paper_exp1_cell(xy) for pair in PAPER_EXP1_PAIRS for xy in pair)
+
+
 #: Experiment 1 of the paper: start/goal pairs in its 1-based (x, y) cell numbering.
 PAPER_EXP1_PAIRS: tuple[tuple[tuple[int, int], tuple[int, int]], ...] = (
     ((4, 4), (29, 27)),

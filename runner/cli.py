@@ -1,0 +1,50 @@
+"""The `aisle` command line: subcommands, and turning AisleError into one line and exit 2."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from runner import plan_command
+from worlds.errors import AisleError
+
+EXIT_USAGE = 2
+
+
+class UsageError(AisleError):
+    """A malformed command line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line, not usage plus a message."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every subcommand."""
+    parser = _Parser(prog="aisle", description="Aisle: a testbed for warehouse robot fleets.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    plan_command.add_parser(sub)
+    planners = sub.add_parser("planners", help="list the global planners")
+    planners.set_defaults(func=plan_command.list_planners)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one subcommand; return its exit status (2 for bad input, with one line on stderr)."""
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args))
+    except AisleError as exc:
+        print(f"aisle: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("aisle: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,184 @@
+"""`aisle plan`: run global planners on a map file and print or save what they found."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from planners.grid_search import warm_up
+from planners.registry import make_planner, planner_names
+from runner.plan_report import PathFigures, PlanReport, report
+from worlds.errors import AisleError
+from worlds.grid import OccupancyGrid
+from worlds.mapfiles import load_map
+
+
+def _xy(text: str) -> tuple[int, int]:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}")
+    try:
+        return int(parts[0]), int(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}") from None
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (value >= 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _non_negative(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `aisle plan` and its flags."""
+    p = sub.add_parser(
+        "plan",
+        help="plan on a grid map with one or more global planners",
+        description="Plan from --start to --goal on a MovingAI .map or ASCII layout. X,Y are the "
+        "map's own coordinates: column and row counted from the top-left.",
+    )
+    p.add_argument("map", type=Path, help="MovingAI .map file or ASCII layout ('.' free, '#'/'@')")
+    p.add_argument("--start", type=_xy, required=True, metavar="X,Y", help="start cell")
+    p.add_argument("--goal", type=_xy, required=True, metavar="X,Y", help="goal cell")
+    p.add_argument(
+        "--planner",
+        action="append",
+        metavar="NAME",
+        help="planner to run (repeat for several; default: all). See `aisle planners`.",
+    )
+    p.add_argument("--smooth", action="store_true", help="also report line-of-sight shortcuts")
+    p.add_argument(
+        "--resolution", type=_positive, default=1.0, metavar="M", help="metres per cell (default 1)"
+    )
+    p.add_argument(
+        "--radius",
+        type=_non_negative,
+        default=0.0,
+        metavar="M",
+        help="robot radius in metres: inflate obstacles by it (default 0)",
+    )
+    p.add_argument("--plot", type=Path, metavar="PNG", help="draw map, expansions and paths")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)
+
+
+def list_planners(args: argparse.Namespace) -> int:
+    """Print the registered global planners with one line each."""
+    for name in planner_names():
+        print(f"{name:18s} {make_planner(name).summary}")
+    return 0
+
+
+def _figures_json(fig: PathFigures | None) -> dict[str, Any]:
+    if fig is None:
+        return {"length_m": None, "turns": None, "smoothness": None}
+    return {"length_m": fig.length_m, "turns": fig.turns, "smoothness": fig.smoothness}
+
+
+def _as_json(grid: OccupancyGrid, rep: PlanReport) -> dict[str, Any]:
+    r = rep.result
+    row: dict[str, Any] = {"planner": r.planner, "status": r.status.value}
+    row.update(_figures_json(rep.figures))
+    row.update(
+        {
+            "cost": r.cost if r.ok else None,
+            "expansions": r.expansions,
+            "time_ms": r.time_s * 1e3,
+            "path": [list(grid.to_top_left((int(x), int(y)))) for x, y in r.cells],
+        }
+    )
+    if rep.smoothed_cells is not None:
+        row["smoothed"] = _figures_json(rep.smoothed)
+        row["smoothed"]["path"] = [
+            list(grid.to_top_left((int(x), int(y)))) for x, y in rep.smoothed_cells
+        ]
+    return row
+
+
+def _fmt(value: float | int | None, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def _table(reports: list[PlanReport], smooth: bool) -> str:
+    head = ["planner", "status", "length (m)", "turns", "expansions", "time (ms)"]
+    if smooth:
+        head += ["shortcut (m)", "shortcut turns"]
+    rows = [head]
+    for rep in reports:
+        r, fig = rep.result, rep.figures
+        row = [
+            r.planner,
+            r.status.value,
+            _fmt(fig and fig.length_m, ".2f"),
+            _fmt(fig and fig.turns, "d"),
+            str(r.expansions),
+            f"{r.time_s * 1e3:.2f}",
+        ]
+        if smooth:
+            sm = rep.smoothed
+            row += [_fmt(sm and sm.length_m, ".2f"), _fmt(sm and sm.turns, "d")]
+        rows.append(row)
+    widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
+    lines = []
+    for k, row in enumerate(rows):
+        cells = [
+            c.ljust(w) if i < 2 else c.rjust(w)
+            for i, (c, w) in enumerate(zip(row, widths, strict=True))
+        ]
+        lines.append("  ".join(cells).rstrip())
+        if k == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan with each requested planner; 0 when all found a path, 1 otherwise."""
+    names = args.planner or planner_names()
+    planners = [make_planner(name) for name in names]
+    grid = load_map(args.map, args.resolution)
+    for flag, (x, y) in (("--start", args.start), ("--goal", args.goal)):
+        if not (0 <= x < grid.width and 0 <= y < grid.height):
+            raise AisleError(
+                f"{flag} {x},{y} is off the map {args.map} "
+                f"(x in 0..{grid.width - 1}, y in 0..{grid.height - 1})"
+            )
+    inflated = grid.inflated(args.radius)
+    start = grid.from_top_left(*args.start)
+    goal = grid.from_top_left(*args.goal)
+    warm_up()
+    reports = [report(inflated, p.plan(inflated, start, goal), args.smooth) for p in planners]
+    if args.plot is not None:
+        try:
+            from runner.plots import plot_plans
+
+            out = plot_plans(grid, inflated, start, goal, reports, args.plot)
+        except OSError as exc:
+            raise AisleError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
+    if args.json:
+        json.dump([_as_json(grid, rep) for rep in reports], sys.stdout, indent=2)
+        print()
+    else:
+        print(
+            f"{args.map}: {grid.width} x {grid.height} cells at {grid.resolution:g} m, "
+            f"robot radius {args.radius:g} m; start {args.start[0]},{args.start[1]} "
+            f"-> goal {args.goal[0]},{args.goal[1]}"
+        )
+        print(_table(reports, args.smooth))
+        if args.plot is not None:
+            print(f"plot written to {out}")
+    return 0 if all(rep.result.ok for rep in reports) else 1
