@@ -34,7 +34,7 @@ def plot_plans(
     aspect = grid.height / grid.width
     panel_w = 6.0
     fig, axes = plt.subplots(
-        rows, cols, figsize=(panel_w * cols, panel_w * aspect * rows + 0.8), squeeze=False
+        rows, cols, figsize=(panel_w * cols, (panel_w * aspect + 1.3) * rows + 0.6), squeeze=False
     )
     x0, y0 = grid.origin
     extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
