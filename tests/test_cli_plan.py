@@ -51,8 +51,13 @@ def test_json_lists_one_object_per_planner_with_the_documented_keys(capsys):
     assert rows[1]["length_m"] >= rows[0]["length_m"]
 
 
+def plan_shipped(capsys, *extra: str) -> tuple[int, str, str]:
+    """Plan corner to corner across the shipped warehouse map with extra flags."""
+    return run_cli(capsys, "plan", str(SHIPPED), "--start", "1,44", "--goal", "94,1", *extra)
+
+
 def test_table_names_every_planner_by_default(capsys):
-    code, out, _ = run_cli(capsys, "plan", str(SHIPPED), "--start", "1,44", "--goal", "94,1")
+    code, out, _ = plan_shipped(capsys)
     assert code == 0
     for name in ("astar-manhattan", "astar-improved", "astar-paper", "dijkstra"):
         assert name in out
@@ -61,22 +66,8 @@ def test_table_names_every_planner_by_default(capsys):
 
 def test_plot_is_written(tmp_path, capsys):
     out_png = tmp_path / "sub" / "plan.png"
-    code, out, _ = run_cli(
-        capsys,
-        "plan",
-        str(SHIPPED),
-        "--start",
-        "1,44",
-        "--goal",
-        "94,1",
-        "--smooth",
-        "--planner",
-        "astar-improved",
-        "--planner",
-        "dijkstra",
-        "--plot",
-        str(out_png),
-    )
+    flags = ["--smooth", "--planner", "astar-improved", "--planner", "dijkstra"]
+    code, out, _ = plan_shipped(capsys, *flags, "--plot", str(out_png))
     assert code == 0
     assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert out_png.stat().st_size > 10_000
@@ -84,36 +75,10 @@ def test_plot_is_written(tmp_path, capsys):
 
 
 def test_robot_radius_inflates_and_can_close_the_way(capsys):
-    code, out, _ = run_cli(
-        capsys,
-        "plan",
-        str(SHIPPED),
-        "--start",
-        "1,44",
-        "--goal",
-        "94,1",
-        "--json",
-        "--planner",
-        "astar-improved",
-        "--radius",
-        "0.4",
-    )
+    code, out, _ = plan_shipped(capsys, "--json", "--planner", "astar-improved", "--radius", "0.4")
     assert code == 0
     assert json.loads(out)[0]["status"] == "ok"
-    code, out, _ = run_cli(
-        capsys,
-        "plan",
-        str(SHIPPED),
-        "--start",
-        "1,44",
-        "--goal",
-        "94,1",
-        "--json",
-        "--planner",
-        "astar-improved",
-        "--radius",
-        "2.0",
-    )
+    code, out, _ = plan_shipped(capsys, "--json", "--planner", "astar-improved", "--radius", "2")
     assert code == 1
     assert json.loads(out)[0]["status"] != "ok"
 
