@@ -19,7 +19,7 @@ class PlanStatus(enum.Enum):
     BUDGET = "budget exhausted"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PlanResult:
     """One global plan: status, path in cells and metres, cost, expansions and solve time.
 

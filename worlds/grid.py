@@ -14,9 +14,9 @@ import numpy as np
 Cell = tuple[int, int]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OccupancyGrid:
-    """A 2-D boolean grid of blocked cells with a metric frame."""
+    """A 2-D boolean grid of blocked cells with a metric frame; it owns a read-only copy."""
 
     occupied: np.ndarray
     resolution: float = 1.0
@@ -24,14 +24,29 @@ class OccupancyGrid:
     name: str = field(default="grid", compare=False)
 
     def __post_init__(self) -> None:
-        occ = np.ascontiguousarray(self.occupied, dtype=bool)
+        occ = np.array(self.occupied, dtype=bool, copy=True, order="C")
         if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
             raise ValueError(f"occupancy must be a non-empty 2-D array, got shape {occ.shape}")
         if not (self.resolution > 0 and math.isfinite(self.resolution)):
             raise ValueError(f"resolution must be a positive number, got {self.resolution}")
         occ.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
-        object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
+        origin = tuple(float(v) for v in self.origin)
+        if len(origin) != 2 or not all(math.isfinite(v) for v in origin):
+            raise ValueError(f"origin must be two finite numbers, got {self.origin}")
+        object.__setattr__(self, "origin", origin)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, OccupancyGrid):
+            return NotImplemented
+        return (
+            self.resolution == other.resolution
+            and self.origin == other.origin
+            and np.array_equal(self.occupied, other.occupied)
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.occupied.shape, self.resolution, self.origin, self.occupied.tobytes()))
 
     @property
     def width(self) -> int:
@@ -116,6 +131,8 @@ def inflate(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     r2 = radius_cells * radius_cells
     height = occ.shape[0]
     for dy in range(-reach, reach + 1):
+        if abs(dy) >= height:
+            continue
         ey = max(abs(dy) - 0.5, 0.0)
         rest = r2 - ey * ey
         if rest <= 0:

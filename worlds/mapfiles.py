@@ -35,18 +35,27 @@ class ScenarioEntry:
     optimal_length: float
 
 
-def _read_text(path: Path) -> list[str]:
+def _read_text(path: Path, kind: str = "map") -> list[str]:
+    """The file's lines, split on newlines only; unreadable files raise MapError."""
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:
-        raise MapError(f"{path}: no such map file") from None
+        raise MapError(f"{path}: no such {kind} file") from None
     except IsADirectoryError:
-        raise MapError(f"{path}: is a directory, not a map file") from None
-    except UnicodeDecodeError:
-        raise MapError(f"{path}: not a text map file") from None
+        raise MapError(f"{path}: is a directory, not a {kind} file") from None
     except OSError as exc:
         raise MapError(f"{path}: cannot read ({exc.strerror})") from None
-    return text.splitlines()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise MapError(
+            f"{path}:{line}: not a text {kind} file (byte {exc.start} is not UTF-8)"
+        ) from None
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [line.rstrip("\r") for line in lines]
 
 
 def _rows_to_grid(
@@ -102,9 +111,15 @@ def load_movingai(path: str | Path, resolution: float = 1.0) -> OccupancyGrid:
     width = _header_int(path, lines, 2, "width")
     if len(lines) < 4 or lines[3].strip() != "map":
         raise MapError(f"{path}:4: expected the line 'map'")
-    rows = [line.rstrip("\r\n") for line in lines[4 : 4 + height]]
+    rows = lines[4 : 4 + height]
     if len(rows) != height:
-        raise MapError(f"{path}: header says height {height} but the file has {len(rows)} rows")
+        raise MapError(
+            f"{path}:{4 + len(rows) + 1}: header says height {height} but the file ends "
+            f"after {len(rows)} rows"
+        )
+    for extra, line in enumerate(lines[4 + height :], start=5 + height):
+        if line.strip():
+            raise MapError(f"{path}:{extra}: more rows than the header's height {height}")
     if len(rows[0]) != width:
         raise MapError(f"{path}:5: header says width {width} but the row has {len(rows[0])} cells")
     return _rows_to_grid(path, rows, 5, MOVINGAI_FREE, MOVINGAI_BLOCKED, resolution)
@@ -134,7 +149,7 @@ def load_scen(path: str | Path) -> list[ScenarioEntry]:
     """Read a MovingAI ``.scen`` file (the ``version`` header is optional)."""
     path = Path(path)
     entries: list[ScenarioEntry] = []
-    for number, line in enumerate(_read_text(path), start=1):
+    for number, line in enumerate(_read_text(path, "scenario"), start=1):
         if not line.strip() or line.startswith("version"):
             continue
         parts = line.split("\t") if "\t" in line else line.split()
