@@ -121,12 +121,17 @@ def _before(fa, ta, fb, tb):
 
 
 @numba.njit(cache=True)
-def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reopen):
+def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reopen, capacity):
     """Run the search; return (path node ids goal->start, cost, expansions, closed, status).
 
     The grid is padded with a blocked border so neighbours need no bounds checks. The open
     list is a binary heap with lazy deletion: a node may sit in it more than once and stale
-    entries are skipped when popped. ``status``: 0 found, 1 no path, 2 budget exhausted.
+    entries are skipped when popped. Its arrays have a fixed ``capacity`` (growing them in
+    the loop costs a third of the run time); when it fills, status 3 asks for a retry.
+    With the depth tie-break, a successor whose f equals the f being expanded (the minimum,
+    as the heuristic is consistent) goes on a LIFO stack and is expanded before the heap is
+    touched again: the deepest tie first, with no heap traffic.
+    ``status``: 0 found, 1 no path, 2 budget exhausted, 3 heap capacity exceeded.
     """
     height, width = occ.shape
     stride = width + 2
@@ -147,57 +152,66 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
     side_b = np.array([0, 0, 0, 0, stride, -stride, stride, -stride])
     ux = gx - sx
     uy = gy - sy
-    # The tie key packs cross-track distance (an integer) and h below it.
+    # The tie key packs cross-track distance (an integer) and h below it ...
     h_scale = 1.0 / (4.0 * (width + height) + 4.0)
     # ... or h and, far below it, the cross-track distance.
     xt_scale = 1e-5 / (float(width + height) ** 2 + 1.0)
     n_moves = 8 if diagonal else 4
+    use_stack = tie == 2 and not reopen
 
     start = (sy + 1) * stride + sx + 1
     goal = (gy + 1) * stride + gx + 1
-    cap = 4096
-    hf = np.empty(cap, np.float64)
-    ht = np.empty(cap, np.float64)
-    hn = np.empty(cap, np.int32)
+    hf = np.empty(capacity, np.float64)
+    ht = np.empty(capacity, np.float64)
+    hn = np.empty(capacity, np.int32)
+    stack = np.empty(n if use_stack else 1, np.int32)
+    tie_node = np.empty(8, np.int32)
+    tie_key = np.empty(8, np.float64)
     g[start] = 0.0
     parent[start] = -1
     hf[0] = _heuristic(sx, sy, gx, gy, sx, sy, kind, alpha)
     ht[0] = 0.0
     hn[0] = start
     size = 1
+    top = 0
+    fnode = 0.0
     expansions = 0
     status = 1
-    while size > 0:
-        node = hn[0]
-        fnode = hf[0]
-        size -= 1
-        if size > 0:
-            lf = hf[size]
-            lt = ht[size]
-            ln = hn[size]
-            i = 0
-            while True:
-                child = 2 * i + 1
-                if child >= size:
-                    break
-                right = child + 1
-                if right < size and _before(hf[right], ht[right], hf[child], ht[child]):
-                    child = right
-                if not _before(hf[child], ht[child], lf, lt):
-                    break
-                hf[i] = hf[child]
-                ht[i] = ht[child]
-                hn[i] = hn[child]
-                i = child
-            hf[i] = lf
-            ht[i] = lt
-            hn[i] = ln
+    while size > 0 or top > 0:
+        if top > 0:
+            top -= 1
+            node = stack[top]
+        else:
+            node = hn[0]
+            fnode = hf[0]
+            size -= 1
+            if size > 0:
+                lf = hf[size]
+                lt = ht[size]
+                ln = hn[size]
+                i = 0
+                while True:
+                    child = 2 * i + 1
+                    if child >= size:
+                        break
+                    right = child + 1
+                    if right < size and _before(hf[right], ht[right], hf[child], ht[child]):
+                        child = right
+                    if not _before(hf[child], ht[child], lf, lt):
+                        break
+                    hf[i] = hf[child]
+                    ht[i] = ht[child]
+                    hn[i] = hn[child]
+                    i = child
+                hf[i] = lf
+                ht[i] = lt
+                hn[i] = ln
         gn = g[node]
+        x = node % stride - 1
+        y = node // stride - 1
         if closed[node]:
             if not reopen:
                 continue
-            x = node % stride - 1
-            y = node // stride - 1
             if fnode > gn + _heuristic(x, y, gx, gy, sx, sy, kind, alpha) + 1e-9:
                 continue
         closed[node] = 1
@@ -208,8 +222,7 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
         if budget > 0 and expansions >= budget:
             status = 2
             break
-        x = node % stride - 1
-        y = node // stride - 1
+        ties = 0
         for m in range(n_moves):
             nb = node + offs[m]
             if blocked[nb]:
@@ -237,10 +250,20 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
             elif tie == 2:
                 t = h + abs((nx - sx) * uy - (ny - sy) * ux) * xt_scale
             fn = cand + h
-            if size == hf.shape[0]:
-                hf = np.concatenate((hf, np.empty(size, np.float64)))
-                ht = np.concatenate((ht, np.empty(size, np.float64)))
-                hn = np.concatenate((hn, np.empty(size, np.int32)))
+            if use_stack and fn <= fnode + 1e-9:
+                # Keep this node's f-ties sorted by descending key: the best ends on top.
+                j = ties
+                while j > 0 and tie_key[j - 1] < t:
+                    tie_key[j] = tie_key[j - 1]
+                    tie_node[j] = tie_node[j - 1]
+                    j -= 1
+                tie_key[j] = t
+                tie_node[j] = nb
+                ties += 1
+                continue
+            if size == capacity:
+                status = 3
+                break
             i = size
             while i > 0:
                 up = (i - 1) >> 1
@@ -254,6 +277,11 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
             ht[i] = t
             hn[i] = nb
             size += 1
+        if status == 3:
+            break
+        for j in range(ties):
+            stack[top] = tie_node[j]
+            top += 1
     visited = np.empty((height, width), np.bool_)
     for y in range(height):
         row = (y + 1) * stride + 1
@@ -279,7 +307,7 @@ def warm_up() -> None:
     """Compile (or load from the disk cache) the kernel once, outside any timed region."""
     occ = np.zeros((2, 2), dtype=np.uint8)
     occ.setflags(write=False)
-    _search_kernel(occ, 0, 0, 1, 1, 3, 1, True, 0.5, 0, False)
+    _search_kernel(occ, 0, 0, 1, 1, 3, 2, True, 0.5, 0, False, 16)
 
 
 def _empty_result(name: str, status: PlanStatus) -> PlanResult:
@@ -302,19 +330,26 @@ def grid_search(
     warm_up()
     occ = grid.occupied.view(np.uint8)
     t0 = time.perf_counter()
-    nodes, cost, expansions, expanded, code = _search_kernel(
-        occ,
-        start[0],
-        start[1],
-        goal[0],
-        goal[1],
-        int(config.heuristic),
-        int(config.tie_break),
-        config.connectivity == 8,
-        float(config.alpha),
-        int(config.max_expansions),
-        bool(config.reopen),
-    )
+    # Untouched pages of np.empty cost nothing, so start with room for every cell.
+    capacity = (grid.width + 2) * (grid.height + 2) + 8
+    while True:
+        nodes, cost, expansions, expanded, code = _search_kernel(
+            occ,
+            start[0],
+            start[1],
+            goal[0],
+            goal[1],
+            int(config.heuristic),
+            int(config.tie_break),
+            config.connectivity == 8,
+            float(config.alpha),
+            int(config.max_expansions),
+            bool(config.reopen),
+            capacity,
+        )
+        if code != 3:
+            break
+        capacity *= 4
     elapsed = time.perf_counter() - t0
     if code != 0:
         status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH

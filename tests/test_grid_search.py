@@ -233,3 +233,30 @@ def test_same_call_gives_same_path():
     b = make_planner("astar-improved").plan(grid, (0, 0), (39, 39))
     assert a.status is b.status
     np.testing.assert_array_equal(a.cells, b.cells)
+
+
+def test_kernel_asks_for_a_retry_when_its_heap_is_full_and_the_wrapper_retries():
+    from planners.grid_search import _search_kernel
+
+    occ = np.zeros((30, 30), dtype=np.uint8)
+    occ.setflags(write=False)
+    *_, status = _search_kernel(occ, 0, 0, 29, 29, 0, 0, True, 0.5, 0, False, 4)
+    assert status == 3
+    # Through the wrapper the same search completes with the optimal cost.
+    r = make_planner("dijkstra").plan(OccupancyGrid(occ.astype(bool)), (0, 0), (29, 29))
+    assert r.ok and r.cost == pytest.approx(29 * SQ2)
+
+
+def test_depth_tie_break_matches_dijkstra_cost_on_open_and_cluttered_grids():
+    rng = np.random.default_rng(11)
+    for density in (0.0, 0.1, 0.3):
+        grid = OccupancyGrid(rng.random((60, 80)) < density)
+        free = np.argwhere(~grid.occupied)
+        for _ in range(10):
+            (ay, ax), (by, bx) = free[rng.integers(len(free), size=2)]
+            a, b = (int(ax), int(ay)), (int(bx), int(by))
+            ref = make_planner("dijkstra").plan(grid, a, b)
+            got = make_planner("astar-improved").plan(grid, a, b)
+            assert got.status is ref.status
+            if ref.ok:
+                assert got.cost == pytest.approx(ref.cost, abs=1e-9)
