@@ -38,8 +38,9 @@ class TieBreak(enum.IntEnum):
 
     ``CROSS_TRACK`` is the paper's "draw" rule read literally: nearest the start-goal line
     first, then smaller h. ``DEPTH_CROSS_TRACK`` puts smaller h (the deeper node) first and
-    uses the line only among equal h; on our maps it gives fewer turns and expansions, since
-    hugging the line on an 8-grid makes staircases.
+    uses the line only among equal h; on our maps it turns less, since hugging the line on
+    an 8-grid makes staircases. With the bucket queue the order holds among the queue heads
+    and successors that keep f; within one bucket nodes leave in arrival order.
     """
 
     NONE = 0
@@ -86,6 +87,10 @@ class SearchConfig:
             raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")
 
 
+#: Heuristics consistent on the 8-grid with finitely many reduced step costs: bucket queue.
+_CONSISTENT = frozenset({Heuristic.ZERO, Heuristic.OCTILE})
+
+
 @numba.njit(cache=True, inline="always")
 def _heuristic(x, y, gx, gy, sx, sy, kind, alpha):
     dx = abs(x - gx)
@@ -120,18 +125,30 @@ def _before(fa, ta, fb, tb):
     return ta < tb
 
 
+#: Most distinct reduced step costs the bucket queue keeps before asking for the heap.
+_MAX_CLASSES = 24
+
+
 @numba.njit(cache=True)
-def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reopen, capacity):
+def _search_kernel(
+    occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reopen, buckets, capacity
+):
     """Run the search; return (path node ids goal->start, cost, expansions, closed, status).
 
-    The grid is padded with a blocked border so neighbours need no bounds checks. The open
-    list is a binary heap with lazy deletion: a node may sit in it more than once and stale
-    entries are skipped when popped. Its arrays have a fixed ``capacity`` (growing them in
-    the loop costs a third of the run time); when it fills, status 3 asks for a retry.
-    With the depth tie-break, a successor whose f equals the f being expanded (the minimum,
-    as the heuristic is consistent) goes on a LIFO stack and is expanded before the heap is
-    touched again: the deepest tie first, with no heap traffic.
-    ``status``: 0 found, 1 no path, 2 budget exhausted, 3 heap capacity exceeded.
+    The grid is padded with a blocked border so neighbours need no bounds checks. Stale
+    open entries are skipped when popped (lazy deletion). The open list is one of:
+
+    - a binary heap on (f, tie key), for any heuristic;
+    - with ``buckets``, one FIFO per distinct reduced step cost c + h(child) - h(parent).
+      With a consistent heuristic (zero, octile) there are only a handful of those, each
+      FIFO receives keys in non-decreasing order, and the minimum is the least FIFO head:
+      an exact priority queue in O(1) per operation. Equal f at the heads goes by tie key.
+
+    With the depth tie-break, a successor whose f equals the f being expanded (the minimum)
+    goes on a LIFO and is expanded before the open list is touched again: the deepest tie
+    first. Arrays have a fixed ``capacity`` (growing them in the loop is slow); status 3 asks
+    for a retry with more, status 4 for the heap (too many cost classes). Otherwise status
+    is 0 found, 1 no path, 2 budget exhausted.
     """
     height, width = occ.shape
     stride = width + 2
@@ -161,27 +178,69 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
 
     start = (sy + 1) * stride + sx + 1
     goal = (gy + 1) * stride + gx + 1
-    hf = np.empty(capacity, np.float64)
-    ht = np.empty(capacity, np.float64)
-    hn = np.empty(capacity, np.int32)
+    heap_cap = 1 if buckets else capacity
+    hf = np.empty(heap_cap, np.float64)
+    ht = np.empty(heap_cap, np.float64)
+    hn = np.empty(heap_cap, np.int32)
+    n_rows = _MAX_CLASSES if buckets else 1
+    fifo_cap = capacity if buckets else 1
+    qf = np.empty((n_rows, fifo_cap), np.float64)
+    qt = np.empty((n_rows, fifo_cap), np.float64)
+    qn = np.empty((n_rows, fifo_cap), np.int32)
+    q_head = np.zeros(n_rows, np.int64)
+    q_end = np.zeros(n_rows, np.int64)
+    q_cost = np.empty(n_rows, np.float64)
+    classes = 0
     stack = np.empty(n if use_stack else 1, np.int32)
     tie_node = np.empty(8, np.int32)
     tie_key = np.empty(8, np.float64)
     g[start] = 0.0
     parent[start] = -1
-    hf[0] = _heuristic(sx, sy, gx, gy, sx, sy, kind, alpha)
-    ht[0] = 0.0
-    hn[0] = start
-    size = 1
+    fnode = _heuristic(sx, sy, gx, gy, sx, sy, kind, alpha)
     top = 0
-    fnode = 0.0
+    size = 0
+    # The start goes on the LIFO so both open lists begin empty.
+    if use_stack:
+        stack[0] = start
+        top = 1
+    elif buckets:
+        q_cost[0] = 0.0
+        qf[0, 0] = fnode
+        qt[0, 0] = 0.0
+        qn[0, 0] = start
+        q_end[0] = 1
+        classes = 1
+    else:
+        hf[0] = fnode
+        ht[0] = 0.0
+        hn[0] = start
+        size = 1
     expansions = 0
     status = 1
-    while size > 0 or top > 0:
+    while True:
         if top > 0:
             top -= 1
             node = stack[top]
+        elif buckets:
+            best = -1
+            for j in range(classes):
+                h_at = q_head[j]
+                if h_at < q_end[j] and (
+                    best < 0
+                    or _before(
+                        qf[j, h_at], qt[j, h_at], qf[best, q_head[best]], qt[best, q_head[best]]
+                    )
+                ):
+                    best = j
+            if best < 0:
+                break
+            h_at = q_head[best]
+            node = qn[best, h_at]
+            fnode = qf[best, h_at]
+            q_head[best] = h_at + 1
         else:
+            if size == 0:
+                break
             node = hn[0]
             fnode = hf[0]
             size -= 1
@@ -261,6 +320,26 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
                 tie_node[j] = nb
                 ties += 1
                 continue
+            if buckets:
+                step = fn - fnode
+                j = 0
+                while j < classes and abs(q_cost[j] - step) > 1e-9:
+                    j += 1
+                if j == classes:
+                    if classes == _MAX_CLASSES:
+                        status = 4
+                        break
+                    q_cost[j] = step
+                    classes += 1
+                e = q_end[j]
+                if e == capacity:
+                    status = 3
+                    break
+                qf[j, e] = fn
+                qt[j, e] = t
+                qn[j, e] = nb
+                q_end[j] = e + 1
+                continue
             if size == capacity:
                 status = 3
                 break
@@ -277,7 +356,7 @@ def _search_kernel(occ, sx, sy, gx, gy, kind, tie, diagonal, alpha, budget, reop
             ht[i] = t
             hn[i] = nb
             size += 1
-        if status == 3:
+        if status >= 3:
             break
         for j in range(ties):
             stack[top] = tie_node[j]
@@ -307,7 +386,7 @@ def warm_up() -> None:
     """Compile (or load from the disk cache) the kernel once, outside any timed region."""
     occ = np.zeros((2, 2), dtype=np.uint8)
     occ.setflags(write=False)
-    _search_kernel(occ, 0, 0, 1, 1, 3, 2, True, 0.5, 0, False, 16)
+    _search_kernel(occ, 0, 0, 1, 1, 3, 2, True, 0.5, 0, False, True, 16)
 
 
 def _empty_result(name: str, status: PlanStatus) -> PlanResult:
@@ -332,6 +411,12 @@ def grid_search(
     t0 = time.perf_counter()
     # Untouched pages of np.empty cost nothing, so start with room for every cell.
     capacity = (grid.width + 2) * (grid.height + 2) + 8
+    # The literal draw rule orders all equal-f nodes by cross-track distance: heap only.
+    buckets = (
+        config.heuristic in _CONSISTENT
+        and config.tie_break is not TieBreak.CROSS_TRACK
+        and not config.reopen
+    )
     while True:
         nodes, cost, expansions, expanded, code = _search_kernel(
             occ,
@@ -345,11 +430,15 @@ def grid_search(
             float(config.alpha),
             int(config.max_expansions),
             bool(config.reopen),
+            buckets,
             capacity,
         )
-        if code != 3:
+        if code == 3:
+            capacity *= 4
+        elif code == 4:
+            buckets = False
+        else:
             break
-        capacity *= 4
     elapsed = time.perf_counter() - t0
     if code != 0:
         status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -10,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners.grid_search import Heuristic, SearchConfig, TieBreak, grid_search
+from planners.grid_search import Heuristic, SearchConfig, TieBreak, _search_kernel, grid_search
 from planners.registry import UnknownPlannerError, make_planner, planner_names
 from planners.types import PlanStatus
 from worlds.errors import AisleError
@@ -235,16 +236,41 @@ def test_same_call_gives_same_path():
     np.testing.assert_array_equal(a.cells, b.cells)
 
 
-def test_kernel_asks_for_a_retry_when_its_heap_is_full_and_the_wrapper_retries():
-    from planners.grid_search import _search_kernel
-
+@pytest.mark.parametrize("buckets", [False, True])
+def test_kernel_asks_for_a_retry_when_its_open_list_is_full(buckets):
     occ = np.zeros((30, 30), dtype=np.uint8)
     occ.setflags(write=False)
-    *_, status = _search_kernel(occ, 0, 0, 29, 29, 0, 0, True, 0.5, 0, False, 4)
+    *_, status = _search_kernel(occ, 0, 0, 29, 29, 0, 0, True, 0.5, 0, False, buckets, 4)
     assert status == 3
     # Through the wrapper the same search completes with the optimal cost.
     r = make_planner("dijkstra").plan(OccupancyGrid(occ.astype(bool)), (0, 0), (29, 29))
     assert r.ok and r.cost == pytest.approx(29 * SQ2)
+
+
+def test_bucket_queue_gives_up_on_a_heuristic_with_many_step_costs():
+    occ = np.zeros((40, 40), dtype=np.uint8)
+    occ.setflags(write=False)
+    *_, status = _search_kernel(occ, 0, 0, 39, 21, 2, 0, True, 0.5, 0, False, True, 2000)
+    assert status == 4
+    *_, status = _search_kernel(occ, 0, 0, 39, 21, 2, 0, True, 0.5, 0, False, False, 2000)
+    assert status == 0
+
+
+@pytest.mark.parametrize("name", ["astar-improved", "astar-octile", "dijkstra"])
+def test_bucket_queue_and_heap_agree_on_cost(name):
+    rng = np.random.default_rng(5)
+    grid = OccupancyGrid(rng.random((50, 70)) < 0.3)
+    free = np.argwhere(~grid.occupied)
+    config = make_planner(name).config
+    heap_only = dataclasses.replace(config, reopen=True)  # reopening forces the heap
+    for _ in range(15):
+        (ay, ax), (by, bx) = free[rng.integers(len(free), size=2)]
+        a, b = (int(ax), int(ay)), (int(bx), int(by))
+        fast = grid_search(grid, a, b, config)
+        slow = grid_search(grid, a, b, heap_only)
+        assert fast.status is slow.status
+        if fast.ok:
+            assert fast.cost == pytest.approx(slow.cost, abs=1e-9)
 
 
 def test_depth_tie_break_matches_dijkstra_cost_on_open_and_cluttered_grids():
