@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from runner import plan_command
+from runner import plan_command, validate_command, world_command
 from worlds.errors import AisleError
 
 EXIT_USAGE = 2
@@ -28,6 +28,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="aisle", description="Aisle: a testbed for warehouse robot fleets.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     plan_command.add_parser(sub)
+    validate_command.add_parser(sub)
+    world_command.add_parser(sub)
     planners = sub.add_parser("planners", help="list the global planners")
     planners.set_defaults(func=plan_command.list_planners)
     return parser

@@ -1,0 +1,186 @@
+"""Geometric checks of a parsed scenario on its built world, and the loader's entry point.
+
+These are the problems only geometry can tell: obstacles off the floor, robots starting in
+an obstacle or on each other, goals in obstacles or unreachable on the grid inflated by the
+robot's radius, mesh files that cannot be used.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from worlds.scenario import MeshShape, RobotFootprint, Scenario
+from worlds.scenario_fields import Fields, ScenarioError
+from worlds.scenario_file import Catalog, parse_scenario
+from worlds.shapes import MeshError, load_mesh_file
+from worlds.world import World, build_world
+from worlds.yaml_lines import KeyPath
+
+#: How far (m) geometry may poke past the floor edge before it counts as off the floor.
+_EDGE_TOLERANCE = 1e-6
+
+
+def load_world(path: str | Path, catalog: Catalog) -> World:
+    """Load, validate and build a scenario; raise one ScenarioError with every problem."""
+    path = Path(path)
+    scenario, fields = parse_scenario(path, catalog)
+    if scenario is None:
+        raise ScenarioError(fields.problems)
+    paths = _obstacle_paths(fields, scenario)
+    _check_meshes(fields, scenario, paths)
+    if fields.problems:
+        raise ScenarioError(fields.problems)
+    world = build_world(scenario)
+    check_world(fields, world, catalog, paths)
+    if fields.problems:
+        raise ScenarioError(fields.problems)
+    return world
+
+
+def _obstacle_paths(fields: Fields, scenario: Scenario) -> dict[str, KeyPath]:
+    """Key path of each obstacle: its list entry, or the block that generated it."""
+    doc = fields.doc.value if isinstance(fields.doc.value, dict) else {}
+    paths: dict[str, KeyPath] = {}
+    written = doc.get("obstacles") if isinstance(doc.get("obstacles"), list) else []
+    for i, item in enumerate(written):
+        if isinstance(item, dict) and isinstance(item.get("name"), str):
+            paths[item["name"]] = ("obstacles", i)
+    for ob in scenario.obstacles:
+        if ob.name not in paths:
+            paths[ob.name] = ("warehouse",) if "warehouse" in doc else ("grid_map",)
+    return paths
+
+
+def _check_meshes(fields: Fields, scenario: Scenario, paths: dict[str, KeyPath]) -> None:
+    for ob in scenario.obstacles:
+        if isinstance(ob.shape, MeshShape):
+            try:
+                load_mesh_file(ob.shape.path, ob.shape.scale)
+            except MeshError as exc:
+                fields.add((*paths[ob.name], "mesh", "file"), str(exc))
+
+
+def _off_floor(scenario: Scenario, lo: np.ndarray, hi: np.ndarray) -> bool:
+    size = scenario.floor.size
+    return bool(
+        lo[0] < -_EDGE_TOLERANCE
+        or lo[1] < -_EDGE_TOLERANCE
+        or hi[0] > size[0] + _EDGE_TOLERANCE
+        or hi[1] > size[1] + _EDGE_TOLERANCE
+    )
+
+
+def _inside_floor(scenario: Scenario, xy: tuple[float, float], margin: float = 0.0) -> bool:
+    w, h = scenario.floor.size
+    return margin <= xy[0] <= w - margin and margin <= xy[1] <= h - margin
+
+
+class _Reach:
+    """4-connected free regions of the grid inflated per radius (8-connected without corner
+    cutting reaches the same cells), computed once per radius."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.labels: dict[float, np.ndarray] = {}
+
+    def label(self, radius: float, xy: tuple[float, float]) -> int:
+        if radius not in self.labels:
+            free = ~self.world.inflated_grid(radius).occupied
+            self.labels[radius] = ndimage.label(free)[0]
+        grid = self.world.grid
+        ix, iy = (int(v) for v in grid.world_to_cell(xy))
+        if not grid.in_bounds((ix, iy)):
+            return 0
+        return int(self.labels[radius][iy, ix])
+
+
+def check_world(fields: Fields, world: World, catalog: Catalog, paths: dict[str, KeyPath]) -> None:
+    """Add the geometric problems of a built world to ``fields``."""
+    sc = world.scenario
+    for ob in sc.obstacles:
+        lo, hi = world.meshes[ob.name].bounds[:, :2]
+        if _off_floor(sc, lo, hi):
+            fields.add(
+                paths[ob.name],
+                f"obstacle {ob.name!r} spans x {lo[0]:.2f}..{hi[0]:.2f}, y {lo[1]:.2f}..{hi[1]:.2f}"
+                f" m, beyond the floor {sc.floor.size[0]:g} x {sc.floor.size[1]:g} m",
+            )
+    for i, st in enumerate(sc.stations):
+        if not _inside_floor(sc, st.position):
+            fields.add(("stations", i, "position"), f"station {st.name!r} is off the floor")
+    for i, mv in enumerate(sc.moving):
+        for k, wp in enumerate(mv.waypoints):
+            if not _inside_floor(sc, wp):
+                fields.add(("moving", i, "waypoints", k), "waypoint is off the floor")
+    reach = _Reach(world)
+    placed: list[tuple[str, tuple[float, float], float]] = []
+    station_names = {s.name for s in sc.stations}
+    for i, robot in enumerate(sc.robots):
+        fp: RobotFootprint = catalog.footprints[robot.spec]
+        path: KeyPath = ("robots", i)
+        start = (robot.start.x, robot.start.y)
+        start_ok = _check_place(fields, world, (*path, "start"), start, fp, "start")
+        for other_id, other_xy, other_r in placed:
+            gap = math.dist(start, other_xy) - fp.radius - other_r
+            if gap < 0:
+                fields.add((*path, "start"), f"overlaps robot {other_id!r} by {-gap:.2f} m")
+        placed.append((robot.id, start, fp.radius))
+        start_region = reach.label(fp.radius, start) if start_ok else 0
+        if start_ok and start_region == 0:
+            fields.add(
+                (*path, "start"),
+                f"on the planning grid inflated by {fp.radius:g} m the start cell is blocked "
+                "(move it a cell further from obstacles)",
+            )
+        key = "goal" if len(robot.tasks) == 1 and _has_goal(fields, i) else "tasks"
+        for k, task in enumerate(robot.tasks):
+            tpath: KeyPath = (*path, "goal") if key == "goal" else (*path, "tasks", k)
+            if isinstance(task, str):
+                if task not in station_names:
+                    fields.add(tpath, f"no station named {task!r}")
+                    continue
+                xy = sc.station(task).position
+            else:
+                xy = task
+            if not _check_place(fields, world, tpath, xy, fp, "goal"):
+                continue
+            if start_region and reach.label(fp.radius, xy) != start_region:
+                fields.add(
+                    tpath,
+                    f"unreachable from the start on the grid inflated by {fp.radius:g} m",
+                )
+
+
+def _has_goal(fields: Fields, index: int) -> bool:
+    doc = fields.doc.value
+    robots = doc.get("robots") if isinstance(doc, dict) else None
+    return isinstance(robots, list) and isinstance(robots[index], dict) and "goal" in robots[index]
+
+
+def _check_place(
+    fields: Fields,
+    world: World,
+    path: KeyPath,
+    xy: tuple[float, float],
+    fp: RobotFootprint,
+    what: str,
+) -> bool:
+    """A robot disc at ``xy`` must lie on the floor and touch no static obstacle."""
+    sc = world.scenario
+    if not _inside_floor(sc, xy, fp.radius):
+        fields.add(
+            path,
+            f"{what} ({xy[0]:g}, {xy[1]:g}) puts the {fp.radius:g} m robot off the floor "
+            f"{sc.floor.size[0]:g} x {sc.floor.size[1]:g} m",
+        )
+        return False
+    hits = world.collision.static_hits(fp.radius, fp.height, xy)
+    if hits:
+        names = ", ".join(repr(h) for h in hits[:3]) + (" ..." if len(hits) > 3 else "")
+        fields.add(path, f"inside obstacle {names}")
+        return False
+    return True

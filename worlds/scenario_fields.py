@@ -1,0 +1,211 @@
+"""Typed readers for scenario values that collect problems instead of stopping at the first.
+
+Each reader takes the value at a key path, checks its type and range, and returns the
+converted value, or ``None`` after recording one :class:`Problem` for that path.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from worlds.errors import AisleError
+from worlds.yaml_lines import KeyPath, YamlDocument, format_path
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a scenario file, at a line and key path."""
+
+    file: str
+    line: int
+    path: KeyPath
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line} {format_path(self.path)}: {self.message}"
+
+
+class ScenarioError(AisleError):
+    """Every problem found in one scenario file, in line order; ``str()`` is a line each."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = sorted(problems, key=lambda p: p.line)
+        super().__init__("\n".join(str(p) for p in self.problems))
+
+
+def _type_name(value: object) -> str:
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return "true/false"
+    if isinstance(value, (int, float)):
+        return "a number"
+    if isinstance(value, str):
+        return "text"
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, dict):
+        return "a mapping"
+    return type(value).__name__
+
+
+@dataclass
+class Fields:
+    """Problem collector and typed readers over one parsed scenario document."""
+
+    file: str
+    doc: YamlDocument
+    base_dir: Path
+    problems: list[Problem] = field(default_factory=list)
+
+    def add(self, path: KeyPath, message: str) -> None:
+        """Record a problem at ``path`` (its line comes from the document)."""
+        self.problems.append(Problem(self.file, self.doc.line(path), path, message))
+
+    def mapping(
+        self,
+        path: KeyPath,
+        value: object,
+        allowed: Collection[str],
+        required: Collection[str] = (),
+    ) -> dict[str, object] | None:
+        """A mapping with only ``allowed`` keys and all ``required`` ones."""
+        if not isinstance(value, dict):
+            self.add(path, f"expected a mapping, got {_type_name(value)}")
+            return None
+        for key in value:
+            if key not in allowed:
+                near = difflib.get_close_matches(key, list(allowed), n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else ""
+                self.add((*path, key), f"unknown key{hint}")
+        for key in required:
+            if key not in value:
+                self.add(path, f"missing required key '{key}'")
+        return value
+
+    def sequence(self, path: KeyPath, value: object, min_len: int = 0) -> list[object] | None:
+        """A list of at least ``min_len`` items."""
+        if not isinstance(value, list):
+            self.add(path, f"expected a list, got {_type_name(value)}")
+            return None
+        if len(value) < min_len:
+            self.add(path, f"expected at least {min_len} item{'s' if min_len != 1 else ''}")
+            return None
+        return value
+
+    def number(
+        self,
+        path: KeyPath,
+        value: object,
+        low: float | None = None,
+        high: float | None = None,
+        low_open: bool = False,
+    ) -> float | None:
+        """A finite number in [low, high] (or (low, high] with ``low_open``)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.add(path, f"expected a number, got {_type_name(value)}")
+            return None
+        number = float(value)
+        if not math.isfinite(number):
+            self.add(path, f"expected a finite number, got {value}")
+            return None
+        if low is not None and (number <= low if low_open else number < low):
+            self.add(path, f"must be {'>' if low_open else '>='} {low:g}, got {value}")
+            return None
+        if high is not None and number > high:
+            self.add(path, f"must be <= {high:g}, got {value}")
+            return None
+        return number
+
+    def integer(
+        self, path: KeyPath, value: object, low: int | None = None, high: int | None = None
+    ) -> int | None:
+        """A whole number in [low, high]."""
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer() and math.isfinite(value):
+                value = int(value)
+            else:
+                self.add(path, f"expected a whole number, got {_type_name(value)}")
+                return None
+        if low is not None and value < low:
+            self.add(path, f"must be >= {low}, got {value}")
+            return None
+        if high is not None and value > high:
+            self.add(path, f"must be <= {high}, got {value}")
+            return None
+        return int(value)
+
+    def text(
+        self, path: KeyPath, value: object, choices: Collection[str] | None = None
+    ) -> str | None:
+        """Non-empty text, optionally one of ``choices``."""
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = str(value)
+        if not isinstance(value, str) or not value.strip():
+            self.add(path, f"expected a name, got {_type_name(value)}")
+            return None
+        if choices is not None and value not in choices:
+            near = difflib.get_close_matches(value, list(choices), n=1)
+            hint = f" (did you mean '{near[0]}'?)" if near else ""
+            self.add(path, f"unknown value {value!r}{hint}; expected one of {', '.join(choices)}")
+            return None
+        return value
+
+    def boolean(self, path: KeyPath, value: object) -> bool | None:
+        """true or false."""
+        if not isinstance(value, bool):
+            self.add(path, f"expected true or false, got {_type_name(value)}")
+            return None
+        return value
+
+    def vector(
+        self,
+        path: KeyPath,
+        value: object,
+        lengths: Collection[int],
+        low: float | None = None,
+        low_open: bool = False,
+    ) -> tuple[float, ...] | None:
+        """A list of numbers whose length is one of ``lengths``."""
+        items = self.sequence(path, value)
+        if items is None:
+            return None
+        if len(items) not in lengths:
+            sizes = " or ".join(str(n) for n in sorted(lengths))
+            self.add(path, f"expected {sizes} numbers, got {len(items)}")
+            return None
+        out = [self.number((*path, i), v, low, None, low_open) for i, v in enumerate(items)]
+        if any(v is None for v in out):
+            return None
+        return tuple(float(v) for v in out if v is not None)
+
+    def params(self, path: KeyPath, value: object) -> dict[str, object] | None:
+        """Planner parameters: a mapping of names to plain values."""
+        if value is None:
+            return {}
+        if not isinstance(value, dict):
+            self.add(path, f"expected a mapping of parameters, got {_type_name(value)}")
+            return None
+        return dict(value)
+
+    def file_path(self, path: KeyPath, value: object) -> Path | None:
+        """A file path, relative to the scenario file's folder unless absolute."""
+        name = self.text(path, value)
+        if name is None:
+            return None
+        p = Path(name)
+        return p if p.is_absolute() else self.base_dir / p
+
+
+def unique_names(fields: Fields, items: Mapping[KeyPath, str], what: str) -> None:
+    """Report every repeated name among ``items`` (key path -> name)."""
+    seen: dict[str, KeyPath] = {}
+    for path, name in items.items():
+        if name in seen:
+            fields.add(path, f"duplicate {what} {name!r} (first at {format_path(seen[name])})")
+        else:
+            seen[name] = path
