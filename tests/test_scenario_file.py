@@ -149,7 +149,7 @@ def test_every_schema_problem_is_reported_at_once_with_line_and_path(tmp_path):
             "[[0, 0], [1, 0], [1, 1], [0, 1]]",
             "[[0, 0], [1, 1], [1, 0], [0, 1]]",
             "F:12 obstacles[2].polygon.points: "
-            "not a simple polygon (edges cross or it has no area)",
+            "polygon is not simple (its edges cross or touch) or has no area",
         ),
         (
             "  - name: pillar",

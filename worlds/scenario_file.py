@@ -12,8 +12,6 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from shapely.geometry import Polygon
-
 from worlds.errors import MapError
 from worlds.grid_import import grid_obstacles
 from worlds.mapfiles import load_map
@@ -39,6 +37,7 @@ from worlds.scenario import (
     yaw_from_degrees,
 )
 from worlds.scenario_fields import Fields, Problem, ScenarioError, unique_names
+from worlds.shapes import ShapeError, polygon_ring
 from worlds.warehouse import generate_warehouse, warehouse_extent
 from worlds.yaml_lines import KeyPath, YamlDocument, YamlSyntaxError, parse_yaml
 
@@ -256,12 +255,13 @@ def _polygon(f: Fields, sp: KeyPath, value: object) -> PolygonShape | None:
     pts = [_point(f, (*sp, "points", i), p) for i, p in enumerate(items)]
     if any(p is None for p in pts):
         return None
-    points = tuple(p for p in pts if p is not None)
-    poly = Polygon(points)
-    if not poly.is_valid or poly.area <= 1e-9:
-        f.add((*sp, "points"), "not a simple polygon (edges cross or it has no area)")
+    shape = PolygonShape(tuple(p for p in pts if p is not None), h)
+    try:
+        polygon_ring(shape)
+    except ShapeError as exc:
+        f.add((*sp, "points"), str(exc))
         return None
-    return PolygonShape(points, h)
+    return shape
 
 
 def _obstacle(f: Fields, path: KeyPath, value: object) -> StaticObstacle | None:
