@@ -9,7 +9,6 @@ compile cost and the peak memory of one 1024x1024 search, each from a fresh subp
 from __future__ import annotations
 
 import argparse
-import gc
 import heapq
 import json
 import math
@@ -20,8 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -29,6 +27,7 @@ from typing import Any
 
 import numpy as np
 import pyastar2d
+from timing import gc_paused, progress
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner
@@ -144,23 +143,6 @@ class Report:
     checks: list[OptimalityCheck] = field(default_factory=list)
     compile: CompileCost | None = None
     memory: MemoryCost | None = None
-
-
-def progress(message: str) -> None:
-    """Progress goes to stderr so stdout holds only the report."""
-    print(f"[bench] {message}", file=sys.stderr, flush=True)
-
-
-@contextmanager
-def gc_paused() -> Iterator[None]:
-    """Keep the cyclic collector out of timed regions, as timeit does."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 # --------------------------------------------------------------------------- problems

@@ -10,7 +10,6 @@ robot, each against its peers, with ratios ours / peer, and checks that the answ
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import math
 import os
@@ -18,8 +17,7 @@ import platform
 import statistics
 import sys
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -28,6 +26,7 @@ from typing import Any
 import fcl
 import numpy as np
 import pybullet as pb
+from timing import gc_paused, progress
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
@@ -74,23 +73,6 @@ class Report:
     layout: dict[str, Any]
     rows: list[Row] = field(default_factory=list)
     agreement: list[Agreement] = field(default_factory=list)
-
-
-def progress(message: str) -> None:
-    """Progress goes to stderr so stdout holds only the report."""
-    print(f"[bench] {message}", file=sys.stderr, flush=True)
-
-
-@contextmanager
-def gc_paused() -> Iterator[None]:
-    """Keep the cyclic collector out of timed regions, as timeit does."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def time_it(fn: Callable[[], object], repeats: int, calls: int) -> tuple[float, float]:

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 import pytest
+from box_helpers import bounds, distance
 
 from planners.registry import make_planner
 from planners.types import PlanStatus
@@ -22,23 +22,8 @@ from worlds.paper_maps import (
     trap_multi,
     trap_single,
 )
-from worlds.scenario import BoxShape, StaticObstacle
 
 SCALES = {"minor": 6, "moderate": 10, "multiple": 16}
-
-
-def bounds(ob: StaticObstacle) -> tuple[float, float, float, float]:
-    """(x0, y0, x1, y1) of an axis-aligned box."""
-    assert isinstance(ob.shape, BoxShape)
-    assert ob.pose.yaw == 0.0
-    sx, sy, _ = ob.shape.size
-    return (ob.pose.x - sx / 2, ob.pose.y - sy / 2, ob.pose.x + sx / 2, ob.pose.y + sy / 2)
-
-
-def distance(p: tuple[float, float], ob: StaticObstacle) -> float:
-    """Distance from a point to a box (0 inside)."""
-    x0, y0, x1, y1 = bounds(ob)
-    return math.hypot(max(x0 - p[0], p[0] - x1, 0.0), max(y0 - p[1], p[1] - y1, 0.0))
 
 
 def plans(m: PaperMap, radius: float, resolution: float = 0.05) -> bool:

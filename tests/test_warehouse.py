@@ -6,11 +6,11 @@ import itertools
 import math
 
 import pytest
+from box_helpers import bounds, distance
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from worlds.scenario import (
-    BoxShape,
     Floor,
     ShelfSize,
     StaticObstacle,
@@ -38,21 +38,8 @@ DOC_SPEC = WarehouseSpec(
     walls=WallSpec(0.2, 2.5),
     stations={"pick": 4, "drop": 2, "charge": 1, "park": 1},
 )
+
 DOC_FLOOR = Floor((24.0, 16.0), 0.1)
-
-
-def bounds(ob: StaticObstacle) -> tuple[float, float, float, float]:
-    """(x0, y0, x1, y1) of an axis-aligned box obstacle."""
-    assert isinstance(ob.shape, BoxShape)
-    assert ob.pose.yaw == 0.0
-    sx, sy, _ = ob.shape.size
-    return (ob.pose.x - sx / 2, ob.pose.y - sy / 2, ob.pose.x + sx / 2, ob.pose.y + sy / 2)
-
-
-def distance(p: tuple[float, float], ob: StaticObstacle) -> float:
-    """Distance from a point to a box obstacle (0 inside)."""
-    x0, y0, x1, y1 = bounds(ob)
-    return math.hypot(max(x0 - p[0], p[0] - x1, 0.0), max(y0 - p[1], p[1] - y1, 0.0))
 
 
 def overlap_area(a: StaticObstacle, b: StaticObstacle) -> float:
