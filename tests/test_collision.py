@@ -198,10 +198,10 @@ def test_build_world() -> None:
     assert set(world.meshes) == {"shelf", "pillar"}
     assert world.static_mesh is not None
     assert (world.grid.width, world.grid.height) == (100, 60)
-    # Closed squares: the shelf's edges lie on grid lines, so the cells beyond them are
-    # blocked too (42 x 12); the pillar's disc meets a 6 x 6 block less its 4 corners.
-    assert world.grid.occupied.sum() == 42 * 12 + 32
-    assert world.free_area_m2() == pytest.approx(60.0 - 5.04 - 0.32)
+    # The shelf's edges lie on grid lines and block only the cells inside (40 x 10); the
+    # pillar's disc meets a 6 x 6 block less its 4 corners.
+    assert world.grid.occupied.sum() == 40 * 10 + 32
+    assert world.free_area_m2() == pytest.approx(60.0 - 4.0 - 0.32)
     assert world.inflated_grid(0.3) is world.inflated_grid(0.3)
     assert world.inflated_grid(0.3).occupied.sum() > world.grid.occupied.sum()
     assert world.collision.robot_ids == ["r1"]

@@ -1,7 +1,8 @@
 """Rasterise obstacle footprints into an occupancy grid, conservatively.
 
-A cell is blocked when an obstacle's footprint meets the cell's closed square, so every
-footprint lies inside the union of blocked squares. Inflating that grid by a robot radius
+A cell is blocked when an obstacle's footprint overlaps the inside of the cell's square (a
+footprint edge lying on a grid line does not block the cell beyond it), so every footprint
+still lies inside the union of blocked squares. Inflating that grid by a robot radius
 then blocks every centre where the robot's disc could touch an obstacle: the grid and the
 exact geometry in :mod:`worlds.collision` agree on which centres are safe.
 """
@@ -23,7 +24,8 @@ CIRCLE_TOLERANCE_CELLS = 0.05
 """How far (in cells) a cylinder's footprint polygon may reach outside the true circle."""
 
 TOUCH_EPS = 1e-9
-"""Metres by which squares are grown in the test, so touching survives floating-point rounding."""
+"""Metres by which squares are shrunk in the test, so mere touching (also after rounding)
+does not block a cell."""
 
 _CHUNK_ELEMENTS = 1 << 22  # candidate cells x polygon sides per vectorised pass
 
@@ -41,7 +43,7 @@ def rasterise(
     floor: Floor,
     meshes: Mapping[str, trimesh.Trimesh] | None = None,
 ) -> OccupancyGrid:
-    """Block every cell whose closed square meets an obstacle's footprint; origin (0, 0).
+    """Block every cell whose square's inside meets an obstacle's footprint; origin (0, 0).
 
     ``meshes`` may hold world-frame meshes by obstacle name, so mesh files are not read
     again. Footprints are split into convex polygons and tested against all cells of their
@@ -61,7 +63,7 @@ def rasterise(
 
 
 def mark_convex_polygons(occupied: np.ndarray, polys: np.ndarray, res: float) -> None:
-    """Set every cell of ``occupied`` whose closed square meets one of (K, V, 2) convex polygons.
+    """Set every cell of ``occupied`` whose square's inside meets one of (K, V, 2) convex polygons.
 
     Cells are squares ``[ix*res, (ix+1)*res] x [iy*res, (iy+1)*res]``. The candidates are the
     cells of each polygon's bounding box (which settles the x and y axes); the remaining
@@ -70,10 +72,10 @@ def mark_convex_polygons(occupied: np.ndarray, polys: np.ndarray, res: float) ->
     height, width = occupied.shape
     lo = polys.min(axis=1)
     hi = polys.max(axis=1)
-    ix0 = np.maximum(np.ceil((lo[:, 0] - TOUCH_EPS) / res - 1).astype(np.int64), 0)
-    iy0 = np.maximum(np.ceil((lo[:, 1] - TOUCH_EPS) / res - 1).astype(np.int64), 0)
-    ix1 = np.minimum(np.floor((hi[:, 0] + TOUCH_EPS) / res).astype(np.int64), width - 1)
-    iy1 = np.minimum(np.floor((hi[:, 1] + TOUCH_EPS) / res).astype(np.int64), height - 1)
+    ix0 = np.maximum(np.floor((lo[:, 0] + TOUCH_EPS) / res).astype(np.int64), 0)
+    iy0 = np.maximum(np.floor((lo[:, 1] + TOUCH_EPS) / res).astype(np.int64), 0)
+    ix1 = np.minimum(np.ceil((hi[:, 0] - TOUCH_EPS) / res).astype(np.int64) - 1, width - 1)
+    iy1 = np.minimum(np.ceil((hi[:, 1] - TOUCH_EPS) / res).astype(np.int64) - 1, height - 1)
     nx = ix1 - ix0 + 1
     ny = iy1 - iy0 + 1
     keep = (nx > 0) & (ny > 0)
@@ -89,8 +91,8 @@ def mark_convex_polygons(occupied: np.ndarray, polys: np.ndarray, res: float) ->
     pmax = proj.max(axis=2)
     half = 0.5 * res * np.abs(normals).sum(axis=2)  # the square's half-extent per normal
     slack = TOUCH_EPS * np.hypot(normals[..., 0], normals[..., 1])
-    pmin = pmin - half - slack
-    pmax = pmax + half + slack
+    pmin = pmin - half + slack
+    pmax = pmax + half - slack
 
     counts = nx * ny
     for start, stop in _chunks(counts, max(1, _CHUNK_ELEMENTS // polys.shape[1])):
@@ -103,7 +105,7 @@ def mark_convex_polygons(occupied: np.ndarray, polys: np.ndarray, res: float) ->
         px = (cx + 0.5) * res
         py = (cy + 0.5) * res
         centre = normals[k, :, 0] * px[:, None] + normals[k, :, 1] * py[:, None]  # (T, V)
-        hit = np.all((centre >= pmin[k]) & (centre <= pmax[k]), axis=1)
+        hit = np.all((centre > pmin[k]) & (centre < pmax[k]), axis=1)
         occupied[cy[hit], cx[hit]] = True
 
 
