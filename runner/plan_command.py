@@ -12,6 +12,7 @@ from typing import Any
 from planners.grid_search import warm_up
 from planners.registry import make_planner, planner_names
 from runner.plan_report import PathFigures, PlanReport, report
+from runner.text_table import render_table
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
 from worlds.mapfiles import load_map
@@ -118,7 +119,7 @@ def _table(reports: list[PlanReport], smooth: bool) -> str:
     head = ["planner", "status", "length (m)", "turns", "expansions", "time (ms)"]
     if smooth:
         head += ["shortcut (m)", "shortcut turns"]
-    rows = [head]
+    rows: list[list[str]] = []
     for rep in reports:
         r, fig = rep.result, rep.figures
         row = [
@@ -133,17 +134,7 @@ def _table(reports: list[PlanReport], smooth: bool) -> str:
             sm = rep.smoothed
             row += [_fmt(sm and sm.length_m, ".2f"), _fmt(sm and sm.turns, "d")]
         rows.append(row)
-    widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
-    lines = []
-    for k, row in enumerate(rows):
-        cells = [
-            c.ljust(w) if i < 2 else c.rjust(w)
-            for i, (c, w) in enumerate(zip(row, widths, strict=True))
-        ]
-        lines.append("  ".join(cells).rstrip())
-        if k == 0:
-            lines.append("  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    return render_table(head, rows, left=2)
 
 
 def run(args: argparse.Namespace) -> int:
