@@ -79,9 +79,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def list_planners(args: argparse.Namespace) -> int:
-    """Print the registered global planners with one line each."""
+    """Print the registered global and local planners with one line each."""
+    from planners.local_registry import local_planner_names, local_planner_summary
+
+    print("global planners (aisle plan, scenario planner.global):")
     for name in planner_names():
-        print(f"{name:18s} {make_planner(name).summary}")
+        print(f"  {name:20s} {make_planner(name).summary}")
+    print("local planners (aisle local, scenario planner.local):")
+    for name in local_planner_names():
+        print(f"  {name:20s} {local_planner_summary(name)}")
     return 0
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from planners.local_registry import local_planner_names
 from planners.registry import planner_names
 from robots.spec import footprints
 from worlds.scenario_checks import load_world
@@ -15,8 +16,8 @@ SCENARIO_DIR = Path(__file__).resolve().parents[1] / "worlds" / "scenarios"
 
 
 def catalog() -> Catalog:
-    """Robot footprints from robots/, global planner names from planners/."""
-    return Catalog(footprints=footprints(), global_planners=planner_names())
+    """Robot footprints from robots/, global and local planner names from planners/."""
+    return Catalog(footprints(), planner_names(), local_planner_names())
 
 
 def resolve(name_or_path: str | Path) -> Path:

@@ -1,0 +1,408 @@
+"""The dynamic window approach (Fox, Burgard and Thrun 1997), the local-planner baseline.
+
+Each tick the planner samples the velocities the robot can reach within one control period
+(the dynamic window, inside its speed and turn limits: ``v_samples`` x ``omega_samples``,
+plus v = 0 and omega = 0 when inside) and rolls each forward as a constant unicycle command
+with the exact arc of :func:`robots.kinematics.rollout`. Obstacles are the sensed points and,
+where neighbouring points share a cluster label, the chords between them.
+
+A sample is admissible when the robot, holding it for one tick and then braking along the
+same curve, stops before it comes within ``radius + safety_margin`` of an obstacle: Fox et
+al.'s ``v <= sqrt(2 * dist(v, w) * max_accel)`` with the tick added. Turning on the spot is
+admissible unless the robot touches a point, but is chosen only when no moving sample is.
+A robot found inside its margin may make moves that come no closer, down to half the margin.
+
+Among the admissible samples it picks the best
+``G(v, w) = heading_weight * heading + clearance_weight * clearance + velocity_weight * speed``:
+
+- heading: ``1 - |bearing error| / pi`` of the target seen from the pose where the robot
+  would come to rest holding the sample for one tick and then braking along the curve (as
+  Fox et al. do);
+- clearance: ``min(dist(v, w), clearance_range) / clearance_range``, where ``dist`` is how far
+  the robot runs along the curve before the first collision (Fox et al.'s distance to the
+  closest obstacle on the curvature); each curve is followed for at least ``clearance_range``
+  metres and the braking distance, so slow samples see obstacles as early as fast ones;
+- speed: ``v / max_speed`` (``(v + max_speed) / (2 max_speed)`` when reversing is allowed).
+
+As in Fox et al., each term is divided by its sum over the candidates (here scaled to a mean
+of 1), so that in a narrow window small differences in speed still decide. Near the goal the
+window's top speed is held to ``sqrt(2 * max_accel * distance)`` so the robot can stop on it.
+With no admissible sample it takes the one with the most room to brake.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.local_types import STOP, Command, LocalEvent, LocalObservation
+from robots.kinematics import UnicycleLimits, limit_command, rollout, wrap_angles
+
+HEADING_T = 0.0
+COS_VEL = False
+_STILL = 1e-9
+"""Speeds (m/s) at or below this count as turning on the spot."""
+
+
+@dataclass(frozen=True)
+class DwaParams:
+    """Parameters of the dynamic window approach.
+
+    ``radius`` is the robot's disc radius; a trajectory that comes within ``radius +
+    safety_margin`` of an obstacle collides there. Each sample is checked at
+    ``rollout_steps`` poses over ``horizon`` seconds, or over ``clearance_range`` metres when
+    that is further. The planner brakes and gives up after ``give_up_after`` seconds with no
+    admissible sample, or ``no_progress_after`` seconds without getting ``progress_distance``
+    nearer the goal; ``max_chord`` is the longest gap between lidar hits of one cluster that
+    is treated as solid surface.
+    """
+
+    radius: float = 0.3
+    horizon: float = 2.0
+    rollout_steps: int = 20
+    v_samples: int = 7
+    omega_samples: int = 11
+    heading_weight: float = 1.0
+    clearance_weight: float = 0.6
+    velocity_weight: float = 0.4
+    safety_margin: float = 0.1
+    clearance_range: float = 1.5
+    max_chord: float = 0.6
+    goal_tolerance: float = 0.2
+    give_up_after: float = 3.0
+    no_progress_after: float = 10.0
+    progress_distance: float = 0.2
+
+    def __post_init__(self) -> None:
+        """Reject values that make no sense, naming the field."""
+        positive = (
+            "radius",
+            "horizon",
+            "clearance_range",
+            "max_chord",
+            "goal_tolerance",
+            "give_up_after",
+            "no_progress_after",
+            "progress_distance",
+        )
+        non_negative = ("heading_weight", "clearance_weight", "velocity_weight", "safety_margin")
+        for name in (*positive, *non_negative):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"{name} must be a number, got {value!r}")
+            if not math.isfinite(value) or value < 0 or (name in positive and value == 0):
+                kind = "positive" if name in positive else "non-negative"
+                raise ValueError(f"{name} must be {kind} and finite, got {value!r}")
+        for name, least in (("rollout_steps", 1), ("v_samples", 2), ("omega_samples", 2)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise ValueError(f"{name} must be an integer of at least {least}, got {value!r}")
+        if self.heading_weight + self.clearance_weight + self.velocity_weight <= 0:
+            raise ValueError(
+                "at least one of heading_weight, clearance_weight, velocity_weight > 0"
+            )
+
+
+@dataclass(frozen=True)
+class _Window:
+    """The scored samples of one tick: commands, which are admissible, and the best one."""
+
+    v: np.ndarray
+    omega: np.ndarray
+    admissible: np.ndarray
+    best: int | None
+
+
+def _reachable(value: float, lo: float, hi: float, step: float) -> tuple[float, float]:
+    """The values within ``step`` of ``value`` (itself clamped to [lo, hi]) inside [lo, hi]."""
+    start = min(max(value, lo), hi)
+    return max(lo, start - step), min(hi, start + step)
+
+
+def _samples(lo: float, hi: float, n: int) -> np.ndarray:
+    """``n`` values evenly over [lo, hi], with 0 added when it lies inside."""
+    values = np.linspace(lo, hi, n)
+    if lo < 0.0 < hi:
+        values = np.append(values, 0.0)
+    return np.unique(values)
+
+
+class DwaPlanner:
+    """Dynamic window local planner: one :meth:`step` per control period ``dt``."""
+
+    def __init__(self, params: DwaParams, limits: UnicycleLimits, dt: float) -> None:
+        """Set up with parameters, the robot's limits and the control period (s)."""
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be positive, got {dt!r}")
+        self.params = params
+        self.limits = limits
+        self.dt = dt
+        self._fractions = np.arange(1, params.rollout_steps + 1) / params.rollout_steps
+        self.path: np.ndarray | None = None
+        self.reset()
+
+    def reset(self, path: np.ndarray | None = None) -> None:
+        """Forget the previous episode (a planner that gave up stays stopped until reset).
+
+        ``path`` (N, 2), the global path, is kept for reference; DWA steers by the target.
+        """
+        if path is not None:
+            path = np.asarray(path, dtype=float)
+            if path.ndim != 2 or path.shape[1] != 2:
+                raise ValueError(f"path must be an (N, 2) array, got shape {path.shape}")
+        self.path = path
+        self._blocked_for = 0.0
+        self._still_for = 0.0
+        self._best: float | None = None
+        self._stopping = False
+        self._given_up = False
+        self._goal: tuple[float, float] | None = None
+        self._reached: tuple[float, float] | None = None
+
+    def _brake(self, obs: LocalObservation) -> Command:
+        """The hardest stop the limits allow from the current velocity."""
+        return limit_command(STOP, obs.velocity, self.limits, self.dt)
+
+    def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
+        """The best admissible command for this tick, and any events (goal reached, gave up)."""
+        _check_observation(obs)
+        position = (float(obs.pose.x), float(obs.pose.y))
+        events: list[LocalEvent] = []
+        if self._given_up:
+            return self._brake(obs), events
+        goal = (float(obs.goal[0]), float(obs.goal[1]))
+        if goal != self._goal:
+            self._goal, self._reached, self._best, self._still_for = goal, None, None, 0.0
+        to_goal = math.dist(position, goal)
+        if to_goal <= self.params.goal_tolerance:
+            if self._reached is None:
+                self._reached = goal
+                events.append(LocalEvent("goal_reached", obs.time, position, {"distance": to_goal}))
+            return self._brake(obs), events
+
+        window = self._evaluate(obs, to_goal)
+        self._track_progress(to_goal, bool(window.admissible.any()))
+        lim = self.limits
+        stopped = abs(obs.velocity.v) <= lim.max_accel * self.dt and (
+            abs(obs.velocity.omega) <= lim.max_yaw_accel * self.dt
+        )
+        # Once stuck, brake; give up when stopped, so the STOP that follows is within limits.
+        self._stopping = self._stopping or (
+            self._blocked_for >= self.params.give_up_after - 1e-9
+            or self._still_for >= self.params.no_progress_after - 1e-9
+        )
+        if self._stopping and stopped:
+            self._given_up = True
+            detail = {"blocked_s": self._blocked_for, "still_s": self._still_for}
+            events.append(LocalEvent("gave_up", obs.time, position, detail))
+            return STOP, events
+        if self._stopping or window.best is None:
+            return self._brake(obs), events
+        cmd = Command(float(window.v[window.best]), float(window.omega[window.best]))
+        return limit_command(cmd, obs.velocity, self.limits, self.dt), events
+
+    def _track_progress(self, to_goal: float, any_admissible: bool) -> None:
+        """Time without an admissible sample, and time without getting nearer the goal."""
+        self._blocked_for = 0.0 if any_admissible else self._blocked_for + self.dt
+        if self._best is None or to_goal < self._best - self.params.progress_distance:
+            self._best = to_goal
+            self._still_for = 0.0
+        else:
+            self._still_for += self.dt
+
+    def _evaluate(self, obs: LocalObservation, to_goal: float) -> _Window:
+        """Sample the dynamic window, roll every sample out, and score the admissible ones."""
+        p, lim = self.params, self.limits
+        pose = obs.pose
+        accel_step = lim.max_accel * self.dt
+        v_lo, v_hi = _reachable(obs.velocity.v, lim.min_speed, lim.max_speed, accel_step)
+        v_top = math.sqrt(2.0 * lim.max_accel * max(0.0, to_goal - 0.5 * p.goal_tolerance))
+        v_hi = min(v_hi, max(v_lo, v_top))
+        v_lo = max(v_lo, min(v_hi, -v_top))
+        w_lo, w_hi = _reachable(
+            obs.velocity.omega, -lim.max_yaw_rate, lim.max_yaw_rate, lim.max_yaw_accel * self.dt
+        )
+        vs, ws = _samples(v_lo, v_hi, p.v_samples), _samples(w_lo, w_hi, p.omega_samples)
+        v = np.repeat(vs, len(ws))
+        omega = np.tile(ws, len(vs))
+        speed = np.abs(v)
+        moving = speed > _STILL
+
+        # Each sample is followed for its horizon, or further when that covers less than the
+        # clearance range or the braking distance, so slow samples see as far as fast ones.
+        reach = np.maximum(
+            np.maximum(speed * p.horizon, p.clearance_range), v * v / (2.0 * lim.max_accel)
+        )
+        span = np.where(moving, reach / np.where(moving, speed, 1.0), p.horizon)
+        times = span[:, None] * self._fractions[None, :]
+        # One more pose per sample for the heading term: where the robot comes to rest if it
+        # holds the sample for one tick and then brakes along the same curve (Fox et al.).
+        stop = np.maximum(speed / lim.max_accel, np.abs(omega) / lim.max_yaw_accel)
+        rest = np.maximum(self.dt + 0.5 * stop, HEADING_T)
+        x, y, yaw = rollout(pose, v, omega, np.column_stack([times, rest]))
+        x_end, y_end, yaw_end = x[:, -1], y[:, -1], yaw[:, -1]
+        x, y = x[:, :-1], y[:, :-1]
+
+        threshold = p.radius + p.safety_margin
+        rel, chords = _surface(obs, float(reach[moving].max(initial=0.0)) + threshold, p.max_chord)
+        now = math.inf
+        free_run = np.full(len(v), np.inf)
+        if len(rel):
+            # The robot's own position first, then every rollout pose.
+            poses = np.hstack(
+                [np.zeros((2, 1)), np.vstack([(x - pose.x).ravel(), (y - pose.y).ravel()])]
+            )
+            least = _distance(rel, chords, poses, threshold)
+            now, least = float(least[0]), least[1:].reshape(x.shape)
+            # Found inside the margin (sensing is coarse): allow moves that come no closer
+            # than now, and never within half the margin; moves away always pass.
+            threshold = min(threshold, max(p.radius + 0.5 * p.safety_margin, now))
+            hit = (least < threshold) & moving[:, None]
+            rows = np.flatnonzero(hit.any(axis=1))
+            if len(rows):
+                # Free run: arc length to where the clearance first drops below the threshold,
+                # interpolated between the last clear pose and the first colliding one.
+                k = np.argmax(hit[rows], axis=1)
+                before = np.maximum(k - 1, 0)
+                d_in = least[rows, k]
+                d_out = np.where(k > 0, least[rows, before], now)
+                t_out = np.where(k > 0, times[rows, before], 0.0)
+                t_in = times[rows, k]
+                frac = np.clip((d_out - threshold) / np.maximum(d_out - d_in, 1e-12), 0.0, 1.0)
+                free_run[rows] = speed[rows] * (t_out + frac * (t_in - t_out))
+        # Fox et al.: admissible when the robot, holding the sample for one tick and then
+        # braking along the same curve, stops before the first collision.
+        needed = speed * self.dt + v * v / (2.0 * lim.max_accel)
+        slack = free_run - needed
+        admissible = (slack >= 0.0) & (now >= p.radius)
+        if not admissible.any():
+            fallback = int(np.argmax(slack)) if now >= p.radius else None
+            return _Window(v, omega, admissible, fallback)
+        # Turning on the spot is kept for when no moving sample is admissible.
+        pool = admissible & moving if (admissible & moving).any() else admissible
+
+        bearing = wrap_angles(np.arctan2(obs.target[1] - y_end, obs.target[0] - x_end) - yaw_end)
+        heading = 1.0 - np.abs(bearing) / math.pi
+        clearance = np.minimum(free_run, p.clearance_range) / p.clearance_range
+        span_v = lim.max_speed - lim.min_speed
+        score = (
+            p.heading_weight * _normalised(heading, pool)
+            + p.clearance_weight * _normalised(clearance, pool)
+            + p.velocity_weight
+            * _normalised(
+                (v - lim.min_speed)
+                / span_v
+                * (np.maximum(np.cos(bearing), 0.0) if COS_VEL else 1.0),
+                pool,
+            )
+        )
+        return _Window(v, omega, admissible, int(np.argmax(np.where(pool, score, -np.inf))))
+
+
+def _check_observation(obs: LocalObservation) -> None:
+    """Reject an observation with NaN or infinite numbers, naming the field."""
+    pose, vel = obs.pose, obs.velocity
+    fields = {
+        "pose": (pose.x, pose.y, pose.yaw),
+        "velocity": (vel.v, vel.omega),
+        "target": tuple(obs.target),
+        "goal": tuple(obs.goal),
+    }
+    for name, values in fields.items():
+        if len(values) < 2 or not all(math.isfinite(float(value)) for value in values):
+            raise ValueError(f"observation {name} must be finite numbers, got {values!r}")
+    if not np.all(np.isfinite(np.asarray(obs.points, dtype=float))):
+        raise ValueError("observation points must be finite")
+
+
+def _normalised(term: np.ndarray, pool: np.ndarray) -> np.ndarray:
+    """``term`` divided by its mean over the pool (Fox et al.'s normalisation by the sum)."""
+    total = float(term[pool].sum())
+    if total <= 1e-12:
+        return np.zeros_like(term)
+    return term * (np.count_nonzero(pool) / total)
+
+
+def _surface(
+    obs: LocalObservation, reach: float, max_chord: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sensed points within ``reach``, relative to the robot, and the chords joining them.
+
+    Points are put in angular order about the robot; two neighbours with the same cluster
+    label and at most ``max_chord`` apart are joined, so the surface between lidar hits is
+    not left open. Chords are (C, 2) rows of point indices into the returned points.
+    """
+    pts = np.asarray(obs.points, dtype=float).reshape(-1, 2)
+    rel = pts - (obs.pose.x, obs.pose.y)
+    near = np.einsum("ij,ij->i", rel, rel) <= reach * reach
+    labels = np.asarray(obs.clusters).reshape(-1)
+    if len(labels) != len(pts) or len(pts) < 2:
+        return rel[near], np.empty((0, 2), dtype=np.int64)
+    order = np.argsort(np.arctan2(rel[:, 1], rel[:, 0]), kind="stable")
+    nxt = np.roll(order, -1)
+    gap = rel[nxt] - rel[order]
+    length2 = np.einsum("ij,ij->i", gap, gap)
+    joined = (labels[order] == labels[nxt]) & (length2 > 0.0) & (length2 <= max_chord**2)
+    joined &= near[order] & near[nxt]
+    index = np.full(len(pts), -1, dtype=np.int64)
+    index[near] = np.arange(np.count_nonzero(near))
+    chords = np.column_stack([index[order[joined]], index[nxt[joined]]])
+    return rel[near], chords
+
+
+def _distance(
+    rel: np.ndarray, chords: np.ndarray, poses: np.ndarray, within: float = math.inf
+) -> np.ndarray:
+    """Distance from each pose (2, P) to the nearest point (N, 2) or chord between points.
+
+    Chords are only measured for poses whose nearest point is closer than ``within`` plus
+    half the longest chord; farther poses are reported by their nearest point, which is
+    exact whenever the true distance is at least ``within``.
+    """
+    # Offsets ride along as a row of ones, so each family of distances is one matrix
+    # product laid out (rows, poses) and every minimum runs down contiguous columns.
+    lifted = np.vstack([poses, np.ones(poses.shape[1])])
+    # |p - q|^2 = |p|^2 - 2 p.q + |q|^2 for every point q.
+    points = np.column_stack([-2.0 * rel, np.einsum("ij,ij->i", rel, rel)])
+    d2 = points @ lifted
+    d2 += np.einsum("ij,ij->j", poses, poses)
+    least = np.sqrt(np.maximum(d2.min(axis=0), 0.0))
+    if len(chords) == 0:
+        return least
+    # Every point of a chord lies within half its length of an end: only chords with an end
+    # that near some pose, and only poses that near some point, can change the answer.
+    a, b = rel[chords[:, 0]], rel[chords[:, 1]]
+    e = b - a
+    length = np.hypot(e[:, 0], e[:, 1])
+    closest = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+    keep = np.minimum(closest[chords[:, 0]], closest[chords[:, 1]]) < within + 0.5 * length
+    if not keep.any():
+        return least
+    a, e, length = a[keep], e[keep], length[keep]
+    band = np.flatnonzero(least < within + 0.5 * float(length.max()))
+    if len(band) == 0:
+        return least
+    u = e / length[:, None]
+    n = np.column_stack([-u[:, 1], u[:, 0]])
+    ua, na = np.einsum("ij,ij->i", u, a), np.einsum("ij,ij->i", n, a)
+    # Rows: how far before the chord's start, how far past its end, and across it.
+    rows = np.vstack(
+        [
+            np.column_stack([-u, ua]),
+            np.column_stack([u, -ua - length]),
+            np.column_stack([n, -na]),
+        ]
+    )
+    c = len(a)
+    m = rows @ lifted[:, band]
+    beyond = np.maximum(m[:c], m[c : 2 * c])
+    np.maximum(beyond, 0.0, out=beyond)
+    beyond *= beyond
+    across = m[2 * c :]
+    across *= across
+    beyond += across
+    least[band] = np.minimum(least[band], np.sqrt(beyond.min(axis=0)))
+    return least

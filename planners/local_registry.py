@@ -1,0 +1,141 @@
+"""Named local planners: the improved APF stack, its ablations, and DWA, built the same way."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from planners.apf_planner import (
+    DEFAULT_INFLUENCE,
+    DEFAULT_K_REP,
+    DEFAULT_SIGMA,
+    ApfParams,
+    ApfPlanner,
+)
+from planners.dwa import DwaParams, DwaPlanner
+from planners.fields import FieldParams
+from planners.local_types import Command, LocalEvent, LocalObservation
+from robots.kinematics import UnicycleLimits
+from worlds.errors import AisleError
+
+
+class UnknownLocalPlannerError(AisleError):
+    """A local planner name that is not in the registry, or a parameter it does not have."""
+
+
+class LocalPlanner(Protocol):
+    """What every local planner offers the runner."""
+
+    def reset(self, path: np.ndarray | None = None) -> None:
+        """Start toward a new goal (or along a new global path)."""
+
+    def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
+        """One command and the events of this control tick."""
+
+
+@dataclass(frozen=True)
+class LocalPlannerInfo:
+    """A registry entry: a one-line summary and how to build the planner."""
+
+    name: str
+    summary: str
+    build: Callable[[UnicycleLimits, float, np.random.Generator, float, dict[str, Any]], Any]
+
+
+def _apf(repulsion: str, annealing: bool, virtual: bool):
+    def build(limits, dt, rng, radius, overrides):
+        field_kw = {k[6:]: v for k, v in overrides.items() if k.startswith("field_")}
+        rest = {k: v for k, v in overrides.items() if not k.startswith("field_")}
+        _check(ApfParams, rest)
+        _check(FieldParams, field_kw)
+        fp = FieldParams(
+            **{
+                "repulsion": repulsion,
+                "radius": radius,
+                "k_rep": DEFAULT_K_REP,
+                "influence": DEFAULT_INFLUENCE,
+                "sigma": DEFAULT_SIGMA,
+                **field_kw,
+            }
+        )
+        params = ApfParams(
+            **{"field_params": fp, "annealing": annealing, "virtual_target": virtual, **rest}
+        )
+        return ApfPlanner(params, limits, dt, rng)
+
+    return build
+
+
+def _dwa(limits, dt, rng, radius, overrides):
+    _check(DwaParams, overrides)
+    return DwaPlanner(DwaParams(**{"radius": radius, **overrides}), limits, dt)
+
+
+def _check(cls: type, overrides: dict[str, Any]) -> None:
+    names = {f.name for f in dataclasses.fields(cls)}
+    for key in overrides:
+        if key not in names:
+            raise UnknownLocalPlannerError(
+                f"no parameter {key!r} (known: {', '.join(sorted(names))})"
+            )
+
+
+_REGISTRY: dict[str, LocalPlannerInfo] = {
+    p.name: p
+    for p in (
+        LocalPlannerInfo("apf", "classic APF (eqs. 7-11)", _apf("classic", False, False)),
+        LocalPlannerInfo(
+            "apf-improved",
+            "APF with exponential repulsion (eq. 15)",
+            _apf("improved", False, False),
+        ),
+        LocalPlannerInfo(
+            "apf-sa", "classic APF + simulated annealing", _apf("classic", True, False)
+        ),
+        LocalPlannerInfo(
+            "apf-improved-sa", "improved APF + simulated annealing", _apf("improved", True, False)
+        ),
+        LocalPlannerInfo(
+            "apf-improved-sa-vtp",
+            "improved APF + annealing + virtual target point (the paper's full stack)",
+            _apf("improved", True, True),
+        ),
+        LocalPlannerInfo("dwa", "dynamic window approach (baseline)", _dwa),
+    )
+}
+
+DEFAULT_LOCAL_PLANNER = "apf-improved-sa-vtp"
+
+
+def local_planner_names() -> list[str]:
+    """Registered local planner names, in registry order."""
+    return list(_REGISTRY)
+
+
+def make_local_planner(
+    name: str,
+    limits: UnicycleLimits,
+    dt: float,
+    rng: np.random.Generator,
+    radius: float,
+    **overrides: Any,
+) -> LocalPlanner:
+    """Build a registered local planner for a robot of ``radius`` with its limits."""
+    try:
+        info = _REGISTRY[name]
+    except KeyError:
+        known = ", ".join(_REGISTRY)
+        raise UnknownLocalPlannerError(f"unknown local planner {name!r} (known: {known})") from None
+    try:
+        return info.build(limits, dt, rng, radius, overrides)
+    except (TypeError, ValueError) as exc:
+        raise UnknownLocalPlannerError(f"local planner {name!r}: {exc}") from None
+
+
+def local_planner_summary(name: str) -> str:
+    """The one-line description of a registered local planner."""
+    return _REGISTRY[name].summary

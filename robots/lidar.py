@@ -1,0 +1,221 @@
+"""A planar lidar over 2-D obstacle footprints, for runs without the physics simulator.
+
+The static world is the edges of every obstacle's footprint polygons
+(:func:`worlds.shapes.footprint_polygons`), the same geometry the occupancy grid and the FCL
+scene are built from; moving obstacles come per scan as extra circles or segments. Rays start
+at the pose given, beam 0 along its heading and the others evenly spaced counter-clockwise
+over 360 degrees; each beam reports the nearest surface within range, seen from either side.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.spec import LidarSpec
+from worlds.scenario import Pose2D, StaticObstacle
+from worlds.shapes import DEFAULT_CIRCLE_TOLERANCE, footprint_polygons
+
+_PARALLEL_EPS = 1e-12
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One lidar sweep.
+
+    ``angles`` (B,) are beam angles in the robot frame (0 along the heading, counter-clockwise);
+    ``ranges`` (B,) the distance to the first hit, or the ``no_hit`` value (inf by default);
+    ``points`` (N, 2) the hit points in the world frame and ``beam_index`` (N,) their beams,
+    in increasing beam order.
+    """
+
+    angles: np.ndarray
+    ranges: np.ndarray
+    points: np.ndarray
+    beam_index: np.ndarray
+
+
+def _as_segments(segments: np.ndarray | Sequence[Sequence[float]], name: str) -> np.ndarray:
+    """Segments as a finite float (S, 4) array of x0, y0, x1, y1."""
+    arr = np.asarray(segments, dtype=float)
+    if arr.size == 0:
+        return np.empty((0, 4))
+    if arr.ndim != 2 or arr.shape[1] != 4:
+        raise ValueError(f"{name} must be an (S, 4) array of x0, y0, x1, y1, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _as_circles(circles: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray:
+    """Circles as a finite float (K, 3) array of x, y, radius with positive radii."""
+    arr = np.asarray(circles, dtype=float)
+    if arr.size == 0:
+        return np.empty((0, 3))
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"extra_circles must be a (K, 3) array of x, y, radius, got {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr[:, 2] <= 0):
+        raise ValueError("extra_circles must be finite with positive radii")
+    return arr
+
+
+def polygon_edges(polygons: Iterable[np.ndarray]) -> np.ndarray:
+    """Every edge of every closed (k, 2) polygon as (S, 4) segments, shared edges once."""
+    parts = []
+    for poly in polygons:
+        p = np.asarray(poly, dtype=float).reshape(-1, 2)
+        if len(p) >= 2:
+            parts.append(np.hstack([p, np.roll(p, -1, axis=0)]))
+    if not parts:
+        return np.empty((0, 4))
+    edges = np.vstack(parts)
+    # One orientation per edge, so an edge shared by two triangles is cast against once.
+    flip = (edges[:, 0] > edges[:, 2]) | (
+        (edges[:, 0] == edges[:, 2]) & (edges[:, 1] > edges[:, 3])
+    )
+    edges[flip] = edges[flip][:, [2, 3, 0, 1]]
+    edges = edges[(edges[:, 0] != edges[:, 2]) | (edges[:, 1] != edges[:, 3])]
+    return np.unique(edges, axis=0)
+
+
+def _segment_hits(
+    ox: float, oy: float, dx: np.ndarray, dy: np.ndarray, seg: np.ndarray
+) -> np.ndarray:
+    """Distance along each ray (B,) to its nearest segment (S, 4), inf when none is hit."""
+    if len(seg) == 0:
+        return np.full(len(dx), np.inf)
+    ex = seg[:, 2] - seg[:, 0]
+    ey = seg[:, 3] - seg[:, 1]
+    wx = seg[:, 0] - ox
+    wy = seg[:, 1] - oy
+    # o + t d = p + u e  =>  t = (w x e) / (d x e),  u = (w x d) / (d x e)
+    denom = dx[:, None] * ey[None, :] - dy[:, None] * ex[None, :]
+    t_num = (wx * ey - wy * ex)[None, :]
+    u_num = wx[None, :] * dy[:, None] - wy[None, :] * dx[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = t_num / denom
+        u = u_num / denom
+    ok = (np.abs(denom) > _PARALLEL_EPS) & (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+    return np.where(ok, t, np.inf).min(axis=1)
+
+
+def _circle_hits(
+    ox: float, oy: float, dx: np.ndarray, dy: np.ndarray, circles: np.ndarray
+) -> np.ndarray:
+    """Distance along each ray (B,) to the nearest circle outline (K, 3), inf when none."""
+    if len(circles) == 0:
+        return np.full(len(dx), np.inf)
+    fx = ox - circles[:, 0]
+    fy = oy - circles[:, 1]
+    b = dx[:, None] * fx[None, :] + dy[:, None] * fy[None, :]
+    c = (fx * fx + fy * fy - circles[:, 2] ** 2)[None, :]
+    disc = b * b - c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    near, far = -b - root, -b + root
+    t = np.where(near >= 0.0, near, far)
+    return np.where((disc >= 0.0) & (t >= 0.0), t, np.inf).min(axis=1)
+
+
+class LidarModel:
+    """Ray casting against fixed segments plus, per scan, moving circles and segments."""
+
+    def __init__(self, segments: np.ndarray) -> None:
+        """Keep the (S, 4) segments and their bounding boxes for the range prefilter."""
+        self.segments = _as_segments(segments, "segments")
+        s = self.segments
+        self._lo = np.minimum(s[:, :2], s[:, 2:])
+        self._hi = np.maximum(s[:, :2], s[:, 2:])
+
+    @classmethod
+    def from_obstacles(
+        cls, obstacles: Iterable[StaticObstacle], tolerance: float = DEFAULT_CIRCLE_TOLERANCE
+    ) -> LidarModel:
+        """The model of a static world: the edges of every obstacle's footprint polygons."""
+        polygons = [poly for ob in obstacles for poly in footprint_polygons(ob, tolerance)]
+        return cls(polygon_edges(polygons))
+
+    def segments_near(self, x: float, y: float, reach: float) -> np.ndarray:
+        """The segments whose bounding box meets the square of half-side ``reach`` at (x, y)."""
+        keep = (
+            (self._lo[:, 0] <= x + reach)
+            & (self._hi[:, 0] >= x - reach)
+            & (self._lo[:, 1] <= y + reach)
+            & (self._hi[:, 1] >= y - reach)
+        )
+        return self.segments[keep]
+
+    def scan(
+        self,
+        pose: Pose2D,
+        spec: LidarSpec,
+        extra_circles: np.ndarray | Sequence[Sequence[float]] = (),
+        extra_segments: np.ndarray | Sequence[Sequence[float]] = (),
+        no_hit: float = math.inf,
+    ) -> Scan:
+        """One sweep from ``pose``: the first hit of each beam within ``spec.range``.
+
+        ``extra_circles`` (K, 3) x, y, radius and ``extra_segments`` (M, 4) add moving
+        obstacles for this scan only. Beams that hit nothing report ``no_hit`` (inf, or pass
+        ``spec.range`` for the ROS-style maximum) and give no point.
+        """
+        beams = int(spec.beams)
+        if beams <= 0:
+            raise ValueError(f"lidar beams must be positive, got {spec.beams}")
+        max_range = float(spec.range)
+        if not (math.isfinite(max_range) and max_range > 0):
+            raise ValueError(f"lidar range must be positive, got {spec.range}")
+        ox, oy = float(pose.x), float(pose.y)
+        angles = np.arange(beams) * (2.0 * math.pi / beams)
+        world = pose.yaw + angles
+        dx, dy = np.cos(world), np.sin(world)
+        t = _segment_hits(ox, oy, dx, dy, self.segments_near(ox, oy, max_range))
+        extra = _as_segments(extra_segments, "extra_segments")
+        if len(extra):
+            t = np.minimum(t, _segment_hits(ox, oy, dx, dy, extra))
+        circles = _as_circles(extra_circles)
+        if len(circles):
+            t = np.minimum(t, _circle_hits(ox, oy, dx, dy, circles))
+        hit = t <= max_range
+        index = np.flatnonzero(hit)
+        points = np.column_stack([ox + t[index] * dx[index], oy + t[index] * dy[index]])
+        ranges = np.where(hit, t, float(no_hit))
+        return Scan(angles, ranges, points.reshape(-1, 2), index.astype(np.int64))
+
+
+def cluster_points(
+    points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float
+) -> np.ndarray:
+    """Obstacle labels 0..M-1 per point: neighbouring beams with hits closer than ``gap`` join.
+
+    Points are taken in beam order; a point joins its predecessor's label when their beams
+    are the same or adjacent and the points are less than ``gap`` apart. The last beam is
+    adjacent to beam 0, so an obstacle straddling the heading keeps one label. A beam without
+    a hit separates obstacles. Labels are numbered in beam order from beam 0.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    beams = np.asarray(beam_index).reshape(-1)
+    if len(pts) != len(beams):
+        raise ValueError(f"{len(pts)} points but {len(beams)} beam indices")
+    if not (math.isfinite(gap) and gap > 0):
+        raise ValueError(f"gap must be positive, got {gap}")
+    if n_beams <= 0:
+        raise ValueError(f"n_beams must be positive, got {n_beams}")
+    if len(pts) == 0:
+        return np.empty(0, dtype=np.int64)
+    if np.any(beams < 0) or np.any(beams >= n_beams):
+        raise ValueError(f"beam indices must be in [0, {n_beams})")
+    order = np.argsort(beams, kind="stable")
+    b = beams[order]
+    p = pts[order]
+    near = np.hypot(*(p[1:] - p[:-1]).T) < gap
+    joined = (b[1:] - b[:-1] <= 1) & near
+    sorted_labels = np.concatenate([[0], np.cumsum(~joined)])
+    last = sorted_labels[-1]
+    if last > 0 and (b[0] - b[-1]) % n_beams <= 1 and math.dist(p[0], p[-1]) < gap:
+        sorted_labels[sorted_labels == last] = 0
+    labels = np.empty(len(pts), dtype=np.int64)
+    labels[order] = sorted_labels
+    return labels
