@@ -31,7 +31,7 @@ from planners.fields import (
     repulsive_potential,
 )
 from planners.local_types import STOP, Command, LocalEvent, LocalObservation
-from robots.kinematics import UnicycleLimits, heading_command
+from robots.kinematics import UnicycleLimits, heading_command, limit_command
 
 #: Repulsion as tuned on the paper's 10 m maps: eq. (15) with sigma = 1 m (the paper's
 #: unit scale) repels from a metre away and closes one-metre aisles, so Aisle's default is a
@@ -103,12 +103,15 @@ class ApfParams:
     #: ``descent_step`` m) ends in another basin nearer the goal.
     descent_steps: int = 80
     descent_step: float = 0.1
+    #: After an escape the robot heads this far (m) down the field's walk from the escape
+    #: point before the plain field takes over again.
+    escape_lead: float = 1.5
 
     def __post_init__(self) -> None:
         positive = (
             "goal_tolerance", "attraction_range", "min_force", "progress_window", "progress_min",
             "vt_radius", "release_distance", "hold_time", "trap_radius", "escape_distance",
-            "descent_step", "goal_fade", "slide_distance",
+            "descent_step", "goal_fade", "slide_distance", "escape_lead",
         )  # fmt: skip
         for name in positive:
             value = getattr(self, name)
@@ -165,12 +168,12 @@ class ApfPlanner:
         events: list[LocalEvent] = []
         here = (float(x[0]), float(x[1]))
         if self.mode in (Mode.DONE, Mode.GAVE_UP):
-            return STOP, events
+            return self._stop(obs), events
         to_goal = float(np.linalg.norm(goal - x))
         if to_goal <= self.params.goal_tolerance:
             self.mode = Mode.DONE
             events.append(LocalEvent("goal_reached", obs.time, here))
-            return STOP, events
+            return self._stop(obs), events
         nearest = nearest_per_obstacle(x, obs.points, obs.clusters)
         target = np.asarray(obs.target, dtype=float)
         if self._temp_target is not None:
@@ -222,7 +225,7 @@ class ApfPlanner:
         if self.escapes > p.max_escapes:
             self.mode = Mode.GAVE_UP
             events.append(LocalEvent("gave_up", obs.time, here, {"escapes": self.escapes - 1.0}))
-            return STOP
+            return self._stop(obs)
         if p.annealing and trap.visits == 1:
             events.append(LocalEvent("annealing_started", obs.time, here))
             result = self._anneal(obs, x, goal)
@@ -240,8 +243,9 @@ class ApfPlanner:
                         },
                     )
                 )
-                self._set_target(result.position, Mode.ESCAPE, obs.time, x)
-                return self._drive(obs, self._force(x, result.position, nearest, goal))
+                lead = self._lead(result.position, goal, obs.points, obs.clusters)
+                self._set_target(lead, Mode.ESCAPE, obs.time, x)
+                return self._drive(obs, self._force(x, lead, nearest, goal))
             events.append(
                 LocalEvent(
                     "annealing_failed", obs.time, here, {"iterations": float(result.iterations)}
@@ -260,7 +264,7 @@ class ApfPlanner:
             # Plain APF has no way out: it stays trapped and says so once.
             self.mode = Mode.GAVE_UP
             events.append(LocalEvent("gave_up", obs.time, here, {"escapes": 0.0}))
-            return STOP
+            return self._stop(obs)
         return self._drive(obs, self._force(x, goal, nearest, goal))
 
     def _pull(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -334,15 +338,30 @@ class ApfPlanner:
 
         return anneal(energy, x.copy(), self.rng, p.anneal, escaped)
 
-    def _settle(
+    def _lead(
         self, q: np.ndarray, goal: np.ndarray, points: np.ndarray, clusters: np.ndarray
+    ) -> np.ndarray:
+        """Where the robot heads after an escape: ``escape_lead`` metres down the field's
+        walk from the escape point q, so it passes the obstacle rather than stopping at q."""
+        p = self.params
+        steps = max(1, round(p.escape_lead / p.descent_step))
+        end, _ = self._settle(q, goal, points, clusters, max_steps=steps)
+        return end
+
+    def _settle(
+        self,
+        q: np.ndarray,
+        goal: np.ndarray,
+        points: np.ndarray,
+        clusters: np.ndarray,
+        max_steps: int | None = None,
     ) -> tuple[np.ndarray, bool]:
         """Follow the field from q in ``descent_step`` steps until it stalls; return where it
         ends and whether it reached the goal. Blocked steps end the walk."""
         p = self.params
         y = q.copy()
         trail = deque(maxlen=10)
-        for _ in range(p.descent_steps):
+        for _ in range(p.descent_steps if max_steps is None else max_steps):
             near = nearest_per_obstacle(y, points, clusters)
             f = self._force(y, goal, near, goal)
             n = _norm(f)
@@ -414,12 +433,16 @@ class ApfPlanner:
         return gap <= self.params.release_distance or t - self._temp_since >= hold
 
     # ----------------------------------------------------------------- motion
+    def _stop(self, obs: LocalObservation) -> Command:
+        """Brake toward standstill as fast as the limits allow."""
+        return limit_command(STOP, obs.velocity, self.limits, self.dt)
+
     def _drive(self, obs: LocalObservation, f: np.ndarray) -> Command:
         """Head along the force; never faster than the robot can stop in the free space
         ahead (eq. 15's repulsion fades near contact, so the field alone cannot brake)."""
         n = _norm(f)
         if n < 1e-9:
-            return STOP
+            return self._stop(obs)
         direction = f / n
         scale = min(1.0, n / max(self.params.field_params.k_att, 1e-9))
         heading = math.atan2(direction[1], direction[0])

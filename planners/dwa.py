@@ -15,17 +15,17 @@ A robot found inside its margin may make moves that come no closer, down to half
 Among the admissible samples it picks the best
 ``G(v, w) = heading_weight * heading + clearance_weight * clearance + velocity_weight * speed``:
 
-- heading: ``1 - |bearing error| / pi`` of the target seen from the pose where the robot
-  would come to rest holding the sample for one tick and then braking along the curve (as
-  Fox et al. do);
+- heading: ``1 - |bearing error| / pi`` of the target seen from the pose after holding the
+  sample for ``horizon`` seconds (Fox et al. look from where the robot would stop after one
+  tick; the longer look tells turns apart at low speed, where that pose barely moves);
 - clearance: ``min(dist(v, w), clearance_range) / clearance_range``, where ``dist`` is how far
   the robot runs along the curve before the first collision (Fox et al.'s distance to the
   closest obstacle on the curvature); each curve is followed for at least ``clearance_range``
   metres and the braking distance, so slow samples see obstacles as early as fast ones;
 - speed: ``v / max_speed`` (``(v + max_speed) / (2 max_speed)`` when reversing is allowed).
 
-As in Fox et al., each term is divided by its sum over the candidates (here scaled to a mean
-of 1), so that in a narrow window small differences in speed still decide. Near the goal the
+Fox et al. normalise the three terms; here each is divided by its mean over the candidates,
+so that in a narrow window small differences (in speed, say) still count. Near the goal the
 window's top speed is held to ``sqrt(2 * max_accel * distance)`` so the robot can stop on it.
 With no admissible sample it takes the one with the most room to brake.
 """
@@ -40,8 +40,6 @@ import numpy as np
 from planners.local_types import STOP, Command, LocalEvent, LocalObservation
 from robots.kinematics import UnicycleLimits, limit_command, rollout, wrap_angles
 
-HEADING_T = 0.0
-COS_VEL = False
 _STILL = 1e-9
 """Speeds (m/s) at or below this count as turning on the spot."""
 
@@ -65,7 +63,7 @@ class DwaParams:
     v_samples: int = 7
     omega_samples: int = 11
     heading_weight: float = 1.0
-    clearance_weight: float = 0.6
+    clearance_weight: float = 1.0
     velocity_weight: float = 0.4
     safety_margin: float = 0.1
     clearance_range: float = 1.5
@@ -183,23 +181,25 @@ class DwaPlanner:
                 events.append(LocalEvent("goal_reached", obs.time, position, {"distance": to_goal}))
             return self._brake(obs), events
 
-        window = self._evaluate(obs, to_goal)
-        self._track_progress(to_goal, bool(window.admissible.any()))
+        window = None
+        if not self._stopping:
+            window = self._evaluate(obs, to_goal)
+            self._track_progress(to_goal, bool(window.admissible.any()))
+            self._stopping = (
+                self._blocked_for >= self.params.give_up_after - 1e-9
+                or self._still_for >= self.params.no_progress_after - 1e-9
+            )
+        # Once stuck, brake; give up when stopped, so the STOP that follows is within limits.
         lim = self.limits
         stopped = abs(obs.velocity.v) <= lim.max_accel * self.dt and (
             abs(obs.velocity.omega) <= lim.max_yaw_accel * self.dt
-        )
-        # Once stuck, brake; give up when stopped, so the STOP that follows is within limits.
-        self._stopping = self._stopping or (
-            self._blocked_for >= self.params.give_up_after - 1e-9
-            or self._still_for >= self.params.no_progress_after - 1e-9
         )
         if self._stopping and stopped:
             self._given_up = True
             detail = {"blocked_s": self._blocked_for, "still_s": self._still_for}
             events.append(LocalEvent("gave_up", obs.time, position, detail))
             return STOP, events
-        if self._stopping or window.best is None:
+        if window is None or window.best is None:
             return self._brake(obs), events
         cmd = Command(float(window.v[window.best]), float(window.omega[window.best]))
         return limit_command(cmd, obs.velocity, self.limits, self.dt), events
@@ -238,11 +238,9 @@ class DwaPlanner:
         )
         span = np.where(moving, reach / np.where(moving, speed, 1.0), p.horizon)
         times = span[:, None] * self._fractions[None, :]
-        # One more pose per sample for the heading term: where the robot comes to rest if it
-        # holds the sample for one tick and then brakes along the same curve (Fox et al.).
-        stop = np.maximum(speed / lim.max_accel, np.abs(omega) / lim.max_yaw_accel)
-        rest = np.maximum(self.dt + 0.5 * stop, HEADING_T)
-        x, y, yaw = rollout(pose, v, omega, np.column_stack([times, rest]))
+        # One more pose per sample, after ``horizon`` seconds, for the heading term.
+        at_horizon = np.full(len(v), p.horizon)
+        x, y, yaw = rollout(pose, v, omega, np.column_stack([times, at_horizon]))
         x_end, y_end, yaw_end = x[:, -1], y[:, -1], yaw[:, -1]
         x, y = x[:, :-1], y[:, :-1]
 
@@ -287,17 +285,11 @@ class DwaPlanner:
         bearing = wrap_angles(np.arctan2(obs.target[1] - y_end, obs.target[0] - x_end) - yaw_end)
         heading = 1.0 - np.abs(bearing) / math.pi
         clearance = np.minimum(free_run, p.clearance_range) / p.clearance_range
-        span_v = lim.max_speed - lim.min_speed
+        speed_term = (v - lim.min_speed) / (lim.max_speed - lim.min_speed)
         score = (
             p.heading_weight * _normalised(heading, pool)
             + p.clearance_weight * _normalised(clearance, pool)
-            + p.velocity_weight
-            * _normalised(
-                (v - lim.min_speed)
-                / span_v
-                * (np.maximum(np.cos(bearing), 0.0) if COS_VEL else 1.0),
-                pool,
-            )
+            + p.velocity_weight * _normalised(speed_term, pool)
         )
         return _Window(v, omega, admissible, int(np.argmax(np.where(pool, score, -np.inf))))
 
@@ -319,7 +311,7 @@ def _check_observation(obs: LocalObservation) -> None:
 
 
 def _normalised(term: np.ndarray, pool: np.ndarray) -> np.ndarray:
-    """``term`` divided by its mean over the pool (Fox et al.'s normalisation by the sum)."""
+    """``term`` divided by its mean over the pool, so the weights compare relative spreads."""
     total = float(term[pool].sum())
     if total <= 1e-12:
         return np.zeros_like(term)
@@ -358,9 +350,9 @@ def _distance(
 ) -> np.ndarray:
     """Distance from each pose (2, P) to the nearest point (N, 2) or chord between points.
 
-    Chords are only measured for poses whose nearest point is closer than ``within`` plus
-    half the longest chord; farther poses are reported by their nearest point, which is
-    exact whenever the true distance is at least ``within``.
+    Distances below ``within`` are exact. To save work, chords are measured only where they
+    could bring a pose within ``within``, so a pose reported at ``within`` or more is at
+    least that far from everything, though perhaps nearer than reported.
     """
     # Offsets ride along as a row of ones, so each family of distances is one matrix
     # product laid out (rows, poses) and every minimum runs down contiguous columns.

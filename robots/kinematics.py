@@ -72,7 +72,8 @@ def wrap_angle(angle: float) -> float:
 
 def wrap_angles(angles: np.ndarray) -> np.ndarray:
     """Element-wise :func:`wrap_angle` for arrays (to within rounding)."""
-    wrapped = np.asarray(angles, dtype=float) - TWO_PI * np.round(np.asarray(angles) / TWO_PI)
+    a = np.asarray(angles, dtype=float)
+    wrapped = a - TWO_PI * np.round(a / TWO_PI)
     return np.where(wrapped <= -math.pi, wrapped + TWO_PI, wrapped)
 
 
@@ -117,7 +118,7 @@ def limit_command(cmd: Command, previous: Command, limits: UnicycleLimits, dt: f
     return Command(v, omega)
 
 
-def _chord(v: np.ndarray | float, theta: np.ndarray | float, t: np.ndarray | float):
+def _chord(v: np.ndarray | float, theta: np.ndarray | float, t: np.ndarray | float) -> np.ndarray:
     """Length of the chord a unicycle sweeps in time ``t`` while turning by ``theta``.
 
     ``2 (v / omega) sin(theta / 2)`` written as ``v t sinc(theta / 2)``, exact and smooth
@@ -136,8 +137,11 @@ def integrate(pose: Pose2D, cmd: Command, dt: float) -> Pose2D:
     dt = _check_dt(dt, allow_zero=True)
     _check_command(cmd, "cmd")
     theta = cmd.omega * dt
-    chord = float(_chord(cmd.v, theta, dt))
-    mid = pose.yaw + 0.5 * theta
+    half = 0.5 * theta
+    # sin(h) / h, with its series near zero where the division loses accuracy.
+    sinc = math.sin(half) / half if abs(half) > 1e-4 else 1.0 - half * half / 6.0
+    chord = cmd.v * dt * sinc
+    mid = pose.yaw + half
     return Pose2D(
         pose.x + chord * math.cos(mid),
         pose.y + chord * math.sin(mid),
