@@ -90,6 +90,10 @@ class ApfParams:
     #: A temporary target is released within this distance, or after ``hold_time`` s.
     release_distance: float = 0.3
     hold_time: float = 6.0
+    #: Closer than this (m, surface to footprint) a spring pushes the robot off, with a
+    #: full-depth strength of ``bumper_gain`` times the attraction gain.
+    bumper: float = 0.1
+    bumper_gain: float = 2.0
     #: Closer than this (m, surface to footprint) the force may not point into an obstacle.
     slide_distance: float = 0.4
     #: The robot keeps this much free space (m) ahead when it brakes.
@@ -111,7 +115,7 @@ class ApfParams:
         positive = (
             "goal_tolerance", "attraction_range", "min_force", "progress_window", "progress_min",
             "vt_radius", "release_distance", "hold_time", "trap_radius", "escape_distance",
-            "descent_step", "goal_fade", "slide_distance", "escape_lead",
+            "descent_step", "goal_fade", "slide_distance", "escape_lead", "bumper", "bumper_gain",
         )  # fmt: skip
         for name in positive:
             value = getattr(self, name)
@@ -288,7 +292,21 @@ class ApfPlanner:
         if len(nearest) == 0:
             return pull
         f = pull + self._fade(x, goal) * repulsive_force(x, nearest, fp)
-        return self._slide(x, f, nearest)
+        return self._slide(x, f + self._bumper(x, nearest), nearest)
+
+    def _bumper(self, x: np.ndarray, nearest: np.ndarray) -> np.ndarray:
+        """A spring push off any obstacle closer than ``bumper`` (m, surface to footprint):
+        eq. (15)'s force vanishes at contact, so without it a robot pressed sideways onto
+        a wall stays there."""
+        p = self.params
+        d = np.hypot(nearest[:, 0] - x[0], nearest[:, 1] - x[1])
+        gap = d - p.field_params.radius
+        near = (gap < p.bumper) & (d > 1e-9)
+        if not near.any():
+            return np.zeros(2)
+        depth = (p.bumper - gap[near]) / p.bumper
+        away = (x - nearest[near]) / d[near, None]
+        return p.bumper_gain * p.field_params.k_att * (depth[:, None] * away).sum(axis=0)
 
     def _slide(self, x: np.ndarray, f: np.ndarray, nearest: np.ndarray) -> np.ndarray:
         """Within ``slide_distance`` of the nearest obstacle, drop the part of the force that
@@ -495,17 +513,16 @@ def _free_along(
     x: np.ndarray, angle: float, reach: float, points: np.ndarray, radius: float
 ) -> float:
     """How far (up to ``reach``) a disc of ``radius`` can move from x along ``angle``
-    before a sensed point comes within the radius."""
+    before it touches a sensed point (moving along a wall it is closer than ``radius``
+    to is not blocked)."""
     if len(points) == 0:
         return reach
     u = np.array([math.cos(angle), math.sin(angle)])
     rel = points - x
     along = rel @ u
     across = np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0])
-    hit = (along > 0) & (across < radius + 0.05)
+    hit = (along > 0) & (across < radius)
     if not hit.any():
         return reach
-    first = float(
-        np.min(along[hit] - np.sqrt(np.maximum((radius + 0.05) ** 2 - across[hit] ** 2, 0)))
-    )
+    first = float(np.min(along[hit] - np.sqrt(np.maximum(radius**2 - across[hit] ** 2, 0))))
     return max(0.0, min(reach, first))

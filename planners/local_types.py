@@ -6,15 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robots.kinematics import Command
 from worlds.scenario import Pose2D
 
-
-@dataclass(frozen=True)
-class Command:
-    """A unicycle command: forward speed (m/s) and turn rate (rad/s)."""
-
-    v: float
-    omega: float
+__all__ = ["EVENT_KINDS", "STOP", "Command", "LocalEvent", "LocalObservation"]
 
 
 STOP = Command(0.0, 0.0)

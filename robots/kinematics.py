@@ -15,11 +15,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.local_types import Command
 from robots.spec import RobotSpec
 from worlds.scenario import Pose2D
 
 TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Command:
+    """A unicycle command: forward speed (m/s) and turn rate (rad/s)."""
+
+    v: float
+    omega: float
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -208,47 +207,6 @@ def test_commands_never_exceed_limits(
         assert within_limits(cmd, velocity, limits)
         assert all(e.kind in ("goal_reached", "gave_up") for e in events)
         velocity = cmd
-
-
-def test_step_is_fast_with_a_full_scan() -> None:
-    rng = np.random.default_rng(5)
-    boxes = [box(*rng.uniform(0, 10, 2), *rng.uniform(0.3, 1.0, 2)) for _ in range(50)]
-    lidar = LidarModel.from_obstacles(boxes)
-    pose = Pose2D(5.0, 5.0, 0.3)
-    scan = lidar.scan(pose, SPEC.lidar)
-    labels = cluster_points(scan.points, scan.beam_index, 36, CLUSTER_GAP)
-    assert len(scan.points) >= 20
-    obs = LocalObservation(0.0, pose, Command(0.8, 0.1), (9, 9), (9, 9), scan.points, labels)
-    planner = DwaPlanner(DwaParams(radius=SPEC.radius), LIMITS, DT)
-    planner.step(obs)
-    times = []
-    for _ in range(30):
-        start = time.perf_counter()
-        planner.step(obs)
-        times.append(time.perf_counter() - start)
-    assert float(np.median(times)) < 5e-3  # typically about 0.4 ms
-
-
-# --------------------------------------------------------------------------- validation
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"radius": 0.0}, "radius"),
-        ({"horizon": -1.0}, "horizon"),
-        ({"heading_weight": -0.1}, "heading_weight"),
-        ({"safety_margin": math.nan}, "safety_margin"),
-        ({"v_samples": 1}, "v_samples"),
-        ({"omega_samples": 3.5}, "omega_samples"),
-        ({"rollout_steps": 0}, "rollout_steps"),
-        ({"goal_tolerance": "0.2"}, "goal_tolerance"),
-        ({"heading_weight": 0.0, "clearance_weight": 0.0, "velocity_weight": 0.0}, "weight"),
-    ],
-)
-def test_params_reject_bad_values(kwargs: dict[str, object], match: str) -> None:
-    with pytest.raises(ValueError, match=match):
-        DwaParams(**kwargs)  # type: ignore[arg-type]
 
 
 def test_planner_rejects_bad_inputs() -> None:

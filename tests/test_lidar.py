@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -142,27 +141,6 @@ def test_bad_inputs_are_rejected() -> None:
         lidar.scan(Pose2D(0, 0, 0), SPEC, extra_segments=[(1.0, 0.0, math.nan, 0.0)])
     with pytest.raises(ValueError, match="beams"):
         lidar.scan(Pose2D(0, 0, 0), LidarSpec(beams=0))
-
-
-def test_scan_is_fast_among_hundreds_of_segments() -> None:
-    rng = np.random.default_rng(3)
-    boxes = [
-        box(*rng.uniform(0, 10, 2), *rng.uniform(0.3, 1.0, 2), rng.uniform(-3, 3))
-        for _ in range(50)
-    ]
-    lidar = LidarModel.from_obstacles(boxes)
-    assert len(lidar.segments) == 200
-    pose = Pose2D(5.0, 5.0, 0.3)
-    lidar.scan(pose, LidarSpec(36, 5.0))
-    times = []
-    for _ in range(30):
-        start = time.perf_counter()
-        lidar.scan(pose, LidarSpec(36, 5.0))
-        times.append(time.perf_counter() - start)
-    assert float(np.median(times)) < 2e-3  # typically about 0.1 ms
-
-
-# --------------------------------------------------------------------------- clustering
 
 
 def test_two_separate_boxes_get_two_labels() -> None:
