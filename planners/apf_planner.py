@@ -130,10 +130,14 @@ class ApfParams:
 
 @dataclass
 class _Trap:
-    """A remembered local minimum and how often it caught the robot."""
+    """A remembered local minimum, how often it caught the robot, and the side and
+    distance its virtual targets use (0 until the first one is placed)."""
 
     position: np.ndarray
     visits: int = 1
+    side: float = 0.0
+    reach: float = 0.0
+    first_vt_visit: int = 0
 
 
 @dataclass
@@ -399,33 +403,70 @@ class ApfPlanner:
     def _virtual_target(
         self, obs: LocalObservation, x: np.ndarray, goal: np.ndarray, trap: _Trap
     ) -> np.ndarray:
-        """The virtual target X_f: across the goal direction, on the freer side, R_c + phi
-        from the trap. Each time the same trap catches the robot again the target moves a
-        further R_c + phi out and tilts back by 22.5 degrees (up to 45), so a pocket formed
-        by several obstacles is left by its mouth and passed round. It stays inside the map's
-        bounds when the observation gives them; if that side is shut it switches."""
+        """The virtual target X_f of Fig. 6, across the goal direction from the trap.
+
+        R_c is read from the scan: how far the obstacle blocking the way to the goal reaches
+        to each side of the robot. X_f goes R_c + robot radius + phi out on the side where
+        it ends sooner (the shorter way round), unless a wall or the map's bounds are closer
+        there. Each time the same trap catches the robot again X_f moves out a further
+        step and tilts back by 22.5 degrees (up to 45), so pockets are left by their mouth.
+        """
         p = self.params
+        radius = p.field_params.radius
         g = goal - trap.position
         base = math.atan2(g[1], g[0])
         step = p.vt_radius + p.vt_offset
-        if trap.visits == 1:
-            left = _free_along(x, base + math.pi / 2, 3 * step, obs.points, p.field_params.radius)
-            right = _free_along(x, base - math.pi / 2, 3 * step, obs.points, p.field_params.radius)
-            self._turn_sign = 1.0 if left >= right else -1.0
-        tilt = min(trap.visits - 1, 2) * math.pi / 8
-        want = step * min(trap.visits, 4)
+        if trap.side == 0.0:
+            trap.side, trap.reach = self._shorter_side(obs, x, base)
+            trap.first_vt_visit = trap.visits
+        self._turn_sign = trap.side
+        rounds = trap.visits - trap.first_vt_visit
+        tilt = min(rounds, 2) * math.pi / 8
+        want = trap.reach + step * min(rounds, 3)
         best = (-1.0, 0.0)
         for sign in (self._turn_sign, -self._turn_sign):
             ang = base + sign * (math.pi / 2 + tilt)
-            room = _room_within(trap.position, ang, want, obs.bounds, p.field_params.radius)
+            room = _room_within(trap.position, ang, want, obs.bounds, radius)
             if room >= 0.5 * step:
-                self._turn_sign = sign
+                trap.side = sign
                 best = (room, ang)
                 break
             if room > best[0]:
                 best = (room, ang)
         reach, ang = max(best[0], 2 * p.release_distance), best[1]
         return trap.position + reach * np.array([math.cos(ang), math.sin(ang)])
+
+    def _shorter_side(
+        self, obs: LocalObservation, x: np.ndarray, base: float
+    ) -> tuple[float, float]:
+        """(side sign, distance) for the virtual target: +1 is left of the goal direction."""
+        p = self.params
+        radius = p.field_params.radius
+        step = p.vt_radius + p.vt_offset
+        left_u = np.array([math.cos(base + math.pi / 2), math.sin(base + math.pi / 2)])
+        ahead_u = np.array([math.cos(base), math.sin(base)])
+        if len(obs.points) == 0:
+            return 1.0, step
+        rel = obs.points - x
+        along = rel @ ahead_u
+        side = rel @ left_u
+        # The blocking obstacle: the cluster of the nearest point ahead within +-45 degrees.
+        ahead = (along > 0) & (np.abs(side) <= along)
+        if not ahead.any():
+            return 1.0, step
+        idx = np.flatnonzero(ahead)[np.argmin(np.hypot(rel[ahead, 0], rel[ahead, 1]))]
+        mine = obs.clusters == obs.clusters[idx]
+        reach_left = max(float(side[mine].max()), 0.0) + radius + p.vt_offset
+        reach_right = max(float(-side[mine].min()), 0.0) + radius + p.vt_offset
+        free_left = _free_along(x, base + math.pi / 2, reach_left + radius, obs.points, radius)
+        free_right = _free_along(x, base - math.pi / 2, reach_right + radius, obs.points, radius)
+        options = []
+        for sign, reach, free in ((1.0, reach_left, free_left), (-1.0, reach_right, free_right)):
+            room = _room_within(x, base + sign * math.pi / 2, reach, obs.bounds, radius)
+            open_way = free >= reach and room >= reach - 1e-9
+            options.append((not open_way, reach, sign))
+        _, reach, sign = min(options)
+        return sign, max(reach, p.release_distance * 2)
 
     def _remember(self, x: np.ndarray) -> _Trap:
         for trap in self._traps:
