@@ -13,7 +13,6 @@ import heapq
 import json
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -21,13 +20,12 @@ import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyastar2d
-from timing import gc_paused, progress
+from timing import environment, gc_paused, progress
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner
@@ -518,24 +516,6 @@ def measure_memory(size: int, cache: str) -> MemoryCost:
 # --------------------------------------------------------------------------- output
 
 
-def environment() -> dict[str, str]:
-    """Versions and machine, so numbers from different runs can be compared."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": metadata.version("numba"),
-        "pyastar2d": metadata.version("pyastar2d"),
-        "cpu": cpu,
-        "cpus": str(os.cpu_count()),
-    }
-
-
 def fmt_int(value: int | None) -> str:
     """Thousands-separated integer, '-' when unknown."""
     if value is None:
@@ -671,7 +651,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.repeats < 1:
         parser.error("--repeats must be >= 1")
 
-    report = Report(environment())
+    report = Report(environment(["numpy", "numba", "pyastar2d"]))
     progress("warming up the numba kernel")
     warm_up()
     cases = build_cases(args.sizes)

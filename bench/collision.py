@@ -12,21 +12,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import statistics
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import fcl
 import numpy as np
 import pybullet as pb
-from timing import gc_paused, progress
+from timing import environment, gc_paused, progress
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
@@ -318,7 +315,7 @@ def run(args: argparse.Namespace) -> Report:
     raw = build_raw(shelves, xy)
     bullet = build_bullet(shelves, xy)
     report = Report(
-        environment(),
+        environment(["numpy", "python-fcl", "pybullet"]),
         {
             "floor_m": list(FLOOR),
             "shelves": len(shelves),
@@ -406,24 +403,6 @@ def add_rows(report: Report, query: str, rows: list[tuple]) -> None:
 
 
 # --------------------------------------------------------------------------- output
-
-
-def environment() -> dict[str, str]:
-    """Versions and machine, so numbers from different runs can be compared."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "python-fcl": metadata.version("python-fcl"),
-        "pybullet": metadata.version("pybullet"),
-        "cpu": cpu,
-        "cpus": str(os.cpu_count()),
-    }
 
 
 def render(report: Report) -> str:

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import gc
+import os
+import platform
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from importlib import metadata
 
 
 def progress(message: str) -> None:
@@ -23,3 +26,17 @@ def gc_paused() -> Iterator[None]:
     finally:
         if enabled:
             gc.enable()
+
+
+def environment(packages: Sequence[str]) -> dict[str, str]:
+    """Versions and machine, so numbers from different runs can be compared."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    info = {"python": platform.python_version()}
+    info.update({name: metadata.version(name) for name in packages})
+    info.update({"cpu": cpu, "cpus": str(os.cpu_count())})
+    return info

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from runner.arg_types import positive_int, positive_number
 from runner.text_table import render_table
 from worlds.errors import AisleError
 
@@ -39,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--runs",
-        type=_positive_int,
+        type=positive_int,
         metavar="N",
         help="N seeded random start/goal pairs instead of the scenario's own",
     )
@@ -48,7 +49,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--max-time",
-        type=float,
+        type=positive_number,
         default=60.0,
         metavar="S",
         help="sim-time limit per run in seconds (default 60)",
@@ -56,16 +57,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw trajectories and minima")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -168,8 +159,6 @@ def run(args: argparse.Namespace) -> int:
     limits = UnicycleLimits.from_spec(spec)
     for name in names:  # fail on a bad name before any driving
         make_local_planner(name, limits, 0.05, np.random.default_rng(0), spec.radius)
-    if not (args.max_time > 0):
-        raise AisleError(f"--max-time: expected a number > 0, got {args.max_time}")
     seed = sc.seed if args.seed is None else args.seed
     root = np.random.SeedSequence(seed)
     pair_seq, run_seq = root.spawn(2)

@@ -4,45 +4,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner, planner_names
+from runner.arg_types import non_negative_number, positive_number, xy_cells
 from runner.plan_report import PathFigures, PlanReport, report
 from runner.text_table import render_table
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
 from worlds.mapfiles import load_map
-
-
-def _xy(text: str) -> tuple[int, int]:
-    parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}")
-    try:
-        return int(parts[0]), int(parts[1])
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}") from None
-
-
-def _non_negative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (value >= 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
-    return value
-
-
-def _positive(text: str) -> float:
-    value = _non_negative(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -54,8 +27,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "map's own coordinates: column and row counted from the top-left.",
     )
     p.add_argument("map", type=Path, help="MovingAI .map file or ASCII layout ('.' free, '#'/'@')")
-    p.add_argument("--start", type=_xy, required=True, metavar="X,Y", help="start cell")
-    p.add_argument("--goal", type=_xy, required=True, metavar="X,Y", help="goal cell")
+    p.add_argument("--start", type=xy_cells, required=True, metavar="X,Y", help="start cell")
+    p.add_argument("--goal", type=xy_cells, required=True, metavar="X,Y", help="goal cell")
     p.add_argument(
         "--planner",
         action="append",
@@ -64,11 +37,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--smooth", action="store_true", help="also report line-of-sight shortcuts")
     p.add_argument(
-        "--resolution", type=_positive, default=1.0, metavar="M", help="metres per cell (default 1)"
+        "--resolution",
+        type=positive_number,
+        default=1.0,
+        metavar="M",
+        help="metres per cell (default 1)",
     )
     p.add_argument(
         "--radius",
-        type=_non_negative,
+        type=non_negative_number,
         default=0.0,
         metavar="M",
         help="robot radius in metres: inflate obstacles by it (default 0)",
