@@ -87,6 +87,15 @@ class ApfParams:
     #: Virtual target: distance R_c + phi from the robot.
     vt_radius: float = 1.0
     vt_offset: float = 0.5
+    #: The virtual target moves with the robot along the blocking obstacle's boundary
+    #: (``follow_lookahead`` m ahead, ``follow_clearance`` m off it) until the robot is
+    #: ``leave_margin`` m nearer the goal than the trap with a free way to it, for at most
+    #: ``follow_time`` s; off, it stays a fixed point beside the trap.
+    follow_boundary: bool = True
+    follow_lookahead: float = 0.8
+    follow_clearance: float = 0.3
+    leave_margin: float = 0.3
+    follow_time: float = 40.0
     #: A temporary target is released within this distance, or after ``hold_time`` s.
     release_distance: float = 0.3
     hold_time: float = 6.0
@@ -116,6 +125,7 @@ class ApfParams:
             "goal_tolerance", "attraction_range", "min_force", "progress_window", "progress_min",
             "vt_radius", "release_distance", "hold_time", "trap_radius", "escape_distance",
             "descent_step", "goal_fade", "slide_distance", "escape_lead", "bumper", "bumper_gain",
+            "follow_lookahead", "follow_clearance", "leave_margin", "follow_time",
         )  # fmt: skip
         for name in positive:
             value = getattr(self, name)
@@ -157,6 +167,9 @@ class ApfPlanner:
     _history: deque[tuple[float, float]] = field(default_factory=deque)
     _traps: list[_Trap] = field(default_factory=list)
     _turn_sign: float = 1.0
+    _follow_side: float = 0.0
+    _follow_dir: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    _leave_gap: float = 0.0
 
     def reset(self, path: np.ndarray | None = None) -> None:
         """Forget the previous goal's state (a new goal or a new global path)."""
@@ -167,6 +180,7 @@ class ApfPlanner:
         self._history.clear()
         self._traps.clear()
         self._turn_sign = 1.0
+        self._follow_side = 0.0
 
     # ----------------------------------------------------------------- one control tick
     def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
@@ -184,12 +198,15 @@ class ApfPlanner:
             return self._stop(obs), events
         nearest = nearest_per_obstacle(x, obs.points, obs.clusters)
         target = np.asarray(obs.target, dtype=float)
+        if self.mode is Mode.VIRTUAL and self._follow_side:
+            self._temp_target = self._follow_target(obs, x)
         if self._temp_target is not None:
-            released = self._release(x, obs.time)
+            released = self._release(x, obs.time) or self._may_leave(obs, x, goal)
             if released:
                 if self.mode is Mode.VIRTUAL:
                     events.append(LocalEvent("virtual_target_released", obs.time, here))
                 self._temp_target = None
+                self._follow_side = 0.0
                 self.mode = Mode.APF
                 self._history.clear()
             else:
@@ -267,6 +284,11 @@ class ApfPlanner:
                 )
             )
             self._set_target(vt, Mode.VIRTUAL, obs.time, x)
+            if p.follow_boundary:
+                self._follow_side = trap.side
+                self._follow_dir = (vt - x) / max(_norm(vt - x), 1e-9)
+                self._leave_gap = _norm(goal - trap.position) - p.leave_margin
+                self._temp_distance = p.follow_time * 0.5 * self.limits.max_speed
             return self._drive(obs, self._force(x, vt, nearest, goal))
         if not p.annealing:
             # Plain APF has no way out: it stays trapped and says so once.
@@ -467,6 +489,47 @@ class ApfPlanner:
             options.append((not open_way, reach, sign))
         _, reach, sign = min(options)
         return sign, max(reach, p.release_distance * 2)
+
+    def _follow_target(self, obs: LocalObservation, x: np.ndarray) -> np.ndarray:
+        """The moving virtual target: ahead along the nearest obstacle's boundary with the
+        obstacle on the chosen side, steering to ``follow_clearance`` off it; round a
+        corner (no obstacle near) it turns toward that side."""
+        p = self.params
+        side = self._follow_side
+        radius = p.field_params.radius
+        if len(obs.points):
+            rel = x - obs.points
+            d = np.hypot(rel[:, 0], rel[:, 1])
+            k = int(np.argmin(d))
+        if len(obs.points) and d[k] - radius < p.follow_clearance + 0.6:
+            n = rel[k] / max(d[k], 1e-9)
+            # Obstacle on the right when going left round it (side +1), and vice versa.
+            t = np.array([-side * n[1], side * n[0]])
+            if float(t @ self._follow_dir) < -0.5:
+                t = -t
+            correction = (p.follow_clearance - (d[k] - radius)) * n
+            direction = t + correction
+        else:
+            a = -side * math.pi / 3
+            c, s_ = math.cos(a), math.sin(a)
+            f = self._follow_dir
+            direction = np.array([c * f[0] - s_ * f[1], s_ * f[0] + c * f[1]])
+        direction = direction / max(_norm(direction), 1e-9)
+        self._follow_dir = 0.7 * self._follow_dir + 0.3 * direction
+        self._follow_dir /= max(_norm(self._follow_dir), 1e-9)
+        return x + p.follow_lookahead * direction
+
+    def _may_leave(self, obs: LocalObservation, x: np.ndarray, goal: np.ndarray) -> bool:
+        """Boundary following ends nearer the goal than the trap, with the way to it free."""
+        if not (self.mode is Mode.VIRTUAL and self._follow_side):
+            return False
+        gap = _norm(goal - x)
+        if gap >= self._leave_gap:
+            return False
+        heading = math.atan2(goal[1] - x[1], goal[0] - x[0])
+        need = min(gap, 1.0)
+        free = _free_along(x, heading, need, obs.points, self.params.field_params.radius + 0.05)
+        return free >= need - 1e-9
 
     def _remember(self, x: np.ndarray) -> _Trap:
         for trap in self._traps:
