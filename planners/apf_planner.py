@@ -20,6 +20,7 @@ import math
 from collections import deque
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from planners.annealing import AdaptiveCooling, AnnealParams, anneal
@@ -122,11 +123,27 @@ class ApfParams:
 
     def __post_init__(self) -> None:
         positive = (
-            "goal_tolerance", "attraction_range", "min_force", "progress_window", "progress_min",
-            "vt_radius", "release_distance", "hold_time", "trap_radius", "escape_distance",
-            "descent_step", "goal_fade", "slide_distance", "escape_lead", "bumper", "bumper_gain",
-            "follow_lookahead", "follow_clearance", "leave_margin", "follow_time",
-        )  # fmt: skip
+            "goal_tolerance",
+            "attraction_range",
+            "min_force",
+            "progress_window",
+            "progress_min",
+            "vt_radius",
+            "release_distance",
+            "hold_time",
+            "trap_radius",
+            "escape_distance",
+            "descent_step",
+            "goal_fade",
+            "slide_distance",
+            "escape_lead",
+            "bumper",
+            "bumper_gain",
+            "follow_lookahead",
+            "follow_clearance",
+            "leave_margin",
+            "follow_time",
+        )
         for name in positive:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -576,7 +593,7 @@ class ApfPlanner:
         room = max(ahead - self.params.stop_margin, 0.0)
         v_safe = math.sqrt(2.0 * self.limits.max_accel * room)
         scale = min(scale, v_safe / self.limits.max_speed)
-        return heading_command(obs.pose, obs.velocity, direction, scale, self.limits, self.dt)
+        return heading_command(obs.pose, obs.velocity, heading, scale, self.limits, self.dt)
 
 
 def _norm(v: np.ndarray) -> float:
@@ -621,12 +638,34 @@ def _free_along(
     to is not blocked)."""
     if len(points) == 0:
         return reach
-    u = np.array([math.cos(angle), math.sin(angle)])
-    rel = points - x
-    along = rel @ u
-    across = np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0])
-    hit = (along > 0) & (across < radius)
-    if not hit.any():
-        return reach
-    first = float(np.min(along[hit] - np.sqrt(np.maximum(radius**2 - across[hit] ** 2, 0))))
-    return max(0.0, min(reach, first))
+    return float(
+        _free_along_kernel(
+            float(x[0]),
+            float(x[1]),
+            math.cos(angle),
+            math.sin(angle),
+            reach,
+            np.ascontiguousarray(points, dtype=np.float64),
+            radius,
+        )
+    )
+
+
+@numba.njit(cache=True)
+def _free_along_kernel(x, y, ux, uy, reach, points, radius):
+    first = reach
+    r2 = radius * radius
+    for i in range(points.shape[0]):
+        rx = points[i, 0] - x
+        ry = points[i, 1] - y
+        along = rx * ux + ry * uy
+        if along <= 0.0:
+            continue
+        across = rx * uy - ry * ux
+        a2 = across * across
+        if a2 >= r2:
+            continue
+        d = along - math.sqrt(r2 - a2)
+        if d < first:
+            first = d
+    return max(0.0, first)
