@@ -181,7 +181,7 @@ class ApfPlanner:
     _temp_target: np.ndarray | None = None
     _temp_since: float = 0.0
     _temp_distance: float = 0.0
-    _history: deque[tuple[float, float]] = field(default_factory=deque)
+    _history: deque[tuple[float, float, float, float]] = field(default_factory=deque)
     _traps: list[_Trap] = field(default_factory=list)
     _turn_sign: float = 1.0
     _follow_side: float = 0.0
@@ -229,7 +229,8 @@ class ApfPlanner:
             else:
                 target = self._temp_target
         f = self._force(x, target, nearest, goal)
-        if self.mode is Mode.APF and self._is_minimum(obs.time, x, goal, f, to_goal):
+        on_path = tuple(obs.target) != tuple(obs.goal)
+        if self.mode is Mode.APF and self._is_minimum(obs.time, x, goal, f, to_goal, on_path):
             events.append(LocalEvent("local_minimum", obs.time, here, {"force": _norm(f)}))
             cmd = self._escape(obs, x, goal, nearest, events)
             return cmd, events
@@ -237,18 +238,28 @@ class ApfPlanner:
 
     # ----------------------------------------------------------------- detection
     def _is_minimum(
-        self, t: float, x: np.ndarray, goal: np.ndarray, f: np.ndarray, to_goal: float
+        self,
+        t: float,
+        x: np.ndarray,
+        goal: np.ndarray,
+        f: np.ndarray,
+        to_goal: float,
+        on_path: bool,
     ) -> bool:
+        """Near-zero resultant force, or no progress over ``progress_window``: toward the
+        goal when heading for it, or in distance driven when following a global path
+        (whose detours may lead away from the goal). Never within ``minimum_clearance``."""
         p = self.params
-        self._history.append((t, to_goal))
+        self._history.append((t, to_goal, float(x[0]), float(x[1])))
         while self._history and self._history[0][0] < t - p.progress_window:
             self._history.popleft()
         if to_goal < p.minimum_clearance:
             return False
         if _norm(f) < p.min_force * max(p.field_params.k_att, 1e-9):
             return True
-        t0, d0 = self._history[0]
-        return t - t0 >= p.progress_window - 1e-9 and d0 - to_goal < p.progress_min
+        t0, d0, x0, y0 = self._history[0]
+        progress = math.hypot(x[0] - x0, x[1] - y0) if on_path else d0 - to_goal
+        return t - t0 >= p.progress_window - 1e-9 and progress < p.progress_min
 
     # ----------------------------------------------------------------- escapes
     def _escape(

@@ -54,6 +54,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help="sim-time limit per run in seconds (default 60)",
     )
+    p.add_argument(
+        "--global",
+        dest="global_planner",
+        metavar="NAME",
+        help="plan a global path first with this planner (e.g. astar-improved) and follow "
+        "it with a lookahead target; default: head straight for the goal",
+    )
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw trajectories and minima")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
@@ -146,6 +153,7 @@ def table(rows: list[Summary]) -> str:
 def run(args: argparse.Namespace) -> int:
     """Drive every requested planner; 0 when every run arrived, 1 otherwise."""
     from planners.local_registry import local_planner_names, make_local_planner
+    from planners.registry import make_planner
     from robots.kinematics import UnicycleLimits
     from robots.spec import get_spec
     from runner.local_run import drive, lidar_for, sample_pairs
@@ -159,6 +167,8 @@ def run(args: argparse.Namespace) -> int:
     limits = UnicycleLimits.from_spec(spec)
     for name in names:  # fail on a bad name before any driving
         make_local_planner(name, limits, 0.05, np.random.default_rng(0), spec.radius)
+    if args.global_planner is not None:
+        make_planner(args.global_planner)
     seed = sc.seed if args.seed is None else args.seed
     root = np.random.SeedSequence(seed)
     pair_seq, run_seq = root.spawn(2)
@@ -177,7 +187,11 @@ def run(args: argparse.Namespace) -> int:
         runs = []
         for k, (start, goal) in enumerate(pairs):
             rng = np.random.default_rng(run_seeds[k])
-            runs.append(drive(world, lidar, spec, name, start, goal, rng, max_time=args.max_time))
+            run_k = drive(
+                world, lidar, spec, name, start, goal, rng,
+                max_time=args.max_time, global_planner=args.global_planner,
+            )  # fmt: skip
+            runs.append(run_k)
             if show and (k + 1) % 20 == 0:
                 print(f"[local] {name}: {k + 1}/{len(pairs)} runs", file=sys.stderr)
         results[name] = runs
@@ -201,7 +215,8 @@ def run(args: argparse.Namespace) -> int:
                 f"({pairs[0][1][0]:g}, {pairs[0][1][1]:g})"
             )
         )
-        print(f"{sc.name}: {what}, {spec.name} (radius {spec.radius:g} m)")
+        how = f", following {args.global_planner} paths" if args.global_planner else ""
+        print(f"{sc.name}: {what}, {spec.name} (radius {spec.radius:g} m){how}")
         print(table(rows))
         if args.plot is not None:
             print(f"plot written to {out}")

@@ -13,8 +13,13 @@ from matplotlib.colors import ListedColormap
 
 from worlds.world import World
 
-_OUTCOME_COLOURS = {"reached": "#1f77b4", "collided": "#d62728", "gave_up": "#ff7f0e",
-                    "timeout": "#9467bd"}  # fmt: skip
+_OUTCOME_COLOURS = {
+    "reached": "#1f77b4",
+    "collided": "#d62728",
+    "gave_up": "#ff7f0e",
+    "timeout": "#9467bd",
+    "no_path": "#7f7f7f",
+}
 
 
 def plot_local(world: World, results: dict[str, list], out: Path) -> Path:

@@ -16,7 +16,10 @@ from scipy import ndimage
 
 from planners.local_registry import make_local_planner
 from planners.local_types import Command, LocalEvent, LocalObservation
+from planners.lookahead import PathTracker
 from planners.metrics import count_turns, path_length
+from planners.registry import make_planner
+from planners.smoothing import shortcut
 from robots.kinematics import UnicycleLimits, integrate, limit_command
 from robots.lidar import LidarModel, cluster_points
 from robots.spec import RobotSpec
@@ -26,6 +29,10 @@ from worlds.world import World
 #: Trajectory turns: heading changes above 10 degrees over a 0.25 m resampling.
 TURN_ANGLE = math.radians(10.0)
 TURN_SPACING = 0.25
+#: How far ahead on the global path (m) the local planner's target sits.
+LOOKAHEAD = 1.0
+#: Extra inflation (m) of the global planner's grid, so paths keep off the tightest gaps.
+PATH_MARGIN = 0.15
 #: Sensed points further apart than this along the scan belong to different obstacles.
 CLUSTER_GAP = 0.5
 
@@ -37,7 +44,7 @@ class LocalRun:
     planner: str
     start: Pose2D
     goal: tuple[float, float]
-    outcome: str  # reached, collided, gave_up, timeout
+    outcome: str  # reached, collided, gave_up, timeout, no_path
     trajectory: np.ndarray
     sim_time_s: float
     steps: int
@@ -72,10 +79,23 @@ def drive(
     rng: np.random.Generator,
     dt: float = 0.05,
     max_time: float = 60.0,
+    global_planner: str | None = None,
     **overrides: object,
 ) -> LocalRun:
-    """Drive from ``start`` to ``goal`` with one local planner until it ends or time runs out."""
+    """Drive from ``start`` to ``goal`` with one local planner until it ends or time runs out.
+
+    With ``global_planner`` the robot first plans on the grid inflated by its radius and the
+    local planner's target is a lookahead point on that path; otherwise it heads straight
+    for the goal.
+    """
     limits = UnicycleLimits.from_spec(spec)
+    tracker = None
+    if global_planner is not None:
+        path = global_path(world, global_planner, spec.radius, start, goal)
+        if path is None:
+            return LocalRun(planner_name, start, goal, "no_path", np.array([[start.x, start.y]]),
+                            0.0, 0, 0, 0, 0.0)  # fmt: skip
+        tracker = PathTracker(path, LOOKAHEAD)
     bounds = (0.0, 0.0, *world.scenario.floor.size)
     planner = make_local_planner(planner_name, limits, dt, rng, spec.radius, **overrides)
     planner.reset()
@@ -90,7 +110,8 @@ def drive(
     while t < max_time - 1e-9:
         scan = lidar.scan(pose, spec.lidar)
         clusters = cluster_points(scan.points, scan.beam_index, spec.lidar.beams, CLUSTER_GAP)
-        obs = LocalObservation(t, pose, velocity, goal, goal, scan.points, clusters, bounds)
+        target = goal if tracker is None else tracker.target((pose.x, pose.y))
+        obs = LocalObservation(t, pose, velocity, target, goal, scan.points, clusters, bounds)
         t0 = time.perf_counter()
         cmd, new_events = planner.step(obs)
         wall += time.perf_counter() - t0
@@ -133,6 +154,26 @@ def drive(
         wall_s=wall,
         events=tuple(events),
     )
+
+
+def global_path(
+    world: World, planner: str, radius: float, start: Pose2D, goal: tuple[float, float]
+) -> np.ndarray | None:
+    """A global path in metres from start to goal (endpoints exact), planned on the grid
+    inflated by ``radius`` plus ``PATH_MARGIN`` so it keeps off tight gaps, or by the
+    radius alone when only a tight way exists; None when there is no way at all."""
+    for inflate in (radius + PATH_MARGIN, radius):
+        grid = world.inflated_grid(inflate)
+        a = tuple(int(v) for v in grid.world_to_cell((start.x, start.y)))
+        b = tuple(int(v) for v in grid.world_to_cell(goal))
+        result = make_planner(planner).plan(grid, a, b)
+        if result.ok:
+            break
+    else:
+        return None
+    cells = shortcut(grid, result.cells)
+    pts = grid.cell_to_world(cells)
+    return np.vstack([[start.x, start.y], pts[1:-1], [goal[0], goal[1]]])
 
 
 def floor_edges(world: World) -> np.ndarray:

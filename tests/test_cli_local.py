@@ -62,3 +62,15 @@ def test_bad_input_is_one_line_and_exit_two(capsys, args, needle):
     assert main(["local", *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
+
+
+def test_following_a_global_path_gets_plain_fields_past_the_trap(capsys):
+    code, rows = _json(capsys, "trap_single", "--planner", "apf-improved", "--global",
+                       "astar-improved")  # fmt: skip
+    assert code == 0
+    assert rows[0]["arrival_rate"] == 1.0 and rows[0]["collisions"] == 0
+
+
+def test_unknown_global_planner(capsys):
+    assert main(["local", "trap_single", "--global", "astar-best"]) == 2
+    assert "unknown planner 'astar-best'" in capsys.readouterr().err
