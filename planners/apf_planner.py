@@ -15,6 +15,7 @@ without annealing and the virtual target.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from collections import deque
@@ -38,7 +39,7 @@ from robots.kinematics import UnicycleLimits, heading_command, limit_command
 #: unit scale) repels from a metre away and closes one-metre aisles, so Aisle's default is a
 #: short-range field (sigma 0.25 m, range 0.6 m, k_rep 1) and the sliding and braking below
 #: keep the robot off obstacles. The paper's scale stays available as parameters.
-DEFAULT_K_REP = 1.0
+DEFAULT_K_REP = 0.5
 DEFAULT_SIGMA = 0.25
 DEFAULT_INFLUENCE = 0.6
 #: Annealing as tuned on the traps: 0.6 m candidate steps, two per temperature, adaptive
@@ -106,6 +107,12 @@ class ApfParams:
     bumper_gain: float = 2.0
     #: Closer than this (m, surface to footprint) the force may not point into an obstacle.
     slide_distance: float = 0.4
+    #: Between neighbouring scan points of one obstacle the surface is filled in every
+    #: this many metres, so a corner between two beams still brakes and repels.
+    surface_spacing: float = 0.05
+    #: Braking may treat the robot as this much (m) wider than it is (scan points are
+    #: sparse, and a box corner between two beams is nearer than the filled-in surface).
+    brake_margin: float = 0.0
     #: The robot keeps this much free space (m) ahead when it brakes.
     stop_margin: float = 0.15
     #: Minima within this distance of an earlier one count as the same trap.
@@ -150,6 +157,8 @@ class ApfParams:
                 raise ValueError(f"ApfParams.{name} must be a positive number, got {value!r}")
         if self.vt_offset < 0 or not math.isfinite(self.vt_offset):
             raise ValueError(f"ApfParams.vt_offset must be >= 0, got {self.vt_offset!r}")
+        if self.brake_margin < 0 or not math.isfinite(self.brake_margin):
+            raise ValueError(f"ApfParams.brake_margin must be >= 0, got {self.brake_margin!r}")
         for name in ("max_escapes", "descent_steps"):
             if getattr(self, name) < 1:
                 raise ValueError(f"ApfParams.{name} must be >= 1, got {getattr(self, name)!r}")
@@ -213,6 +222,7 @@ class ApfPlanner:
             self.mode = Mode.DONE
             events.append(LocalEvent("goal_reached", obs.time, here))
             return self._stop(obs), events
+        obs = _densified(obs, self.params.surface_spacing)
         nearest = nearest_per_obstacle(x, obs.points, obs.clusters)
         target = np.asarray(obs.target, dtype=float)
         if self.mode is Mode.VIRTUAL and self._follow_side:
@@ -597,9 +607,10 @@ class ApfPlanner:
         scale = min(1.0, n / max(self.params.field_params.k_att, 1e-9))
         heading = math.atan2(direction[1], direction[0])
         x = np.array([obs.pose.x, obs.pose.y])
+        body = self.params.field_params.radius + self.params.brake_margin
         ahead = min(
-            _free_along(x, obs.pose.yaw, 3.0, obs.points, self.params.field_params.radius),
-            _free_along(x, heading, 3.0, obs.points, self.params.field_params.radius),
+            _free_along(x, obs.pose.yaw, 3.0, obs.points, body),
+            _free_along(x, heading, 3.0, obs.points, body),
         )
         room = max(ahead - self.params.stop_margin, 0.0)
         v_safe = math.sqrt(2.0 * self.limits.max_accel * room)
@@ -617,6 +628,49 @@ def _clear(q: np.ndarray, nearest: np.ndarray, radius: float) -> bool:
         return True
     d = np.hypot(nearest[:, 0] - q[0], nearest[:, 1] - q[1])
     return bool(d.min() > radius + 0.05)
+
+
+def _densified(obs: LocalObservation, spacing: float) -> LocalObservation:
+    """The observation with points filled in along each obstacle's sensed surface
+    (points in scan order; neighbours with the same label, wrapping round, are joined)."""
+    if len(obs.points) < 2:
+        return obs
+    pts, labels = _densify_kernel(
+        np.ascontiguousarray(obs.points, dtype=np.float64),
+        np.ascontiguousarray(obs.clusters, dtype=np.int64),
+        spacing,
+    )
+    return dataclasses.replace(obs, points=pts, clusters=labels)
+
+
+@numba.njit(cache=True)
+def _densify_kernel(points, labels, spacing):
+    n = points.shape[0]
+    total = n
+    for i in range(n):
+        j = (i + 1) % n
+        if labels[i] == labels[j] and (j != 0 or n > 2):
+            d = math.hypot(points[j, 0] - points[i, 0], points[j, 1] - points[i, 1])
+            total += max(math.ceil(d / spacing) - 1, 0)
+    out = np.empty((total, 2), np.float64)
+    out_labels = np.empty(total, np.int64)
+    k = 0
+    for i in range(n):
+        out[k, 0] = points[i, 0]
+        out[k, 1] = points[i, 1]
+        out_labels[k] = labels[i]
+        k += 1
+        j = (i + 1) % n
+        if labels[i] == labels[j] and (j != 0 or n > 2):
+            d = math.hypot(points[j, 0] - points[i, 0], points[j, 1] - points[i, 1])
+            m = max(math.ceil(d / spacing) - 1, 0)
+            for q in range(1, m + 1):
+                t = q / (m + 1)
+                out[k, 0] = points[i, 0] + t * (points[j, 0] - points[i, 0])
+                out[k, 1] = points[i, 1] + t * (points[j, 1] - points[i, 1])
+                out_labels[k] = labels[i]
+                k += 1
+    return out, out_labels
 
 
 def _room_within(
