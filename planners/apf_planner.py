@@ -37,7 +37,7 @@ from robots.kinematics import UnicycleLimits, heading_command, limit_command
 
 #: Repulsion as tuned on the paper's 10 m maps: eq. (15) with sigma = 1 m (the paper's
 #: unit scale) repels from a metre away and closes one-metre aisles, so Aisle's default is a
-#: short-range field (sigma 0.25 m, range 0.6 m, k_rep 1) and the sliding and braking below
+#: short-range field (sigma 0.25 m, range 0.6 m, k_rep 0.5) and the sliding and braking below
 #: keep the robot off obstacles. The paper's scale stays available as parameters.
 DEFAULT_K_REP = 0.5
 DEFAULT_SIGMA = 0.25
