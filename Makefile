@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(BIN)/aisle plan worlds/maps/warehouse_96x46.map --start 1,44 --goal 94,1 --smooth --plot logs/plan.png
+	$(BIN)/aisle local warehouse_small --global astar-improved --plot logs/local.png
 
 test: $(STAMP)
 	$(BIN)/ruff check .

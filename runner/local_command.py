@@ -150,6 +150,18 @@ def table(rows: list[Summary]) -> str:
     return render_table(head, body)
 
 
+def _warm_up_observation():
+    """A small scene that runs every compiled kernel once, outside the timed steps."""
+    from planners.local_types import Command, LocalObservation
+    from worlds.scenario import Pose2D
+
+    points = np.array([[1.0, 0.5], [1.0, 0.6], [1.0, 0.7], [-1.0, 0.0]])
+    return LocalObservation(
+        0.0, Pose2D(0.0, 0.0, 0.0), Command(0.0, 0.0), (3.0, 0.0), (3.0, 0.0), points,
+        np.array([0, 0, 0, 1]),
+    )  # fmt: skip
+
+
 def run(args: argparse.Namespace) -> int:
     """Drive every requested planner; 0 when every run arrived, 1 otherwise."""
     from planners.local_registry import local_planner_names, make_local_planner
@@ -165,8 +177,9 @@ def run(args: argparse.Namespace) -> int:
     robot = sc.robots[0]
     spec = get_spec(robot.spec)
     limits = UnicycleLimits.from_spec(spec)
-    for name in names:  # fail on a bad name before any driving
-        make_local_planner(name, limits, 0.05, np.random.default_rng(0), spec.radius)
+    for name in names:  # fail on a bad name before any driving, and compile kernels
+        warm = make_local_planner(name, limits, 0.05, np.random.default_rng(0), spec.radius)
+        warm.step(_warm_up_observation())
     if args.global_planner is not None:
         make_planner(args.global_planner)
     seed = sc.seed if args.seed is None else args.seed
@@ -200,7 +213,12 @@ def run(args: argparse.Namespace) -> int:
         from runner.local_plot import plot_local
 
         try:
-            out = plot_local(world, results, args.plot)
+            how = (
+                f"local planners following {args.global_planner} paths"
+                if args.global_planner
+                else "local planners alone"
+            )
+            out = plot_local(world, results, args.plot, how)
         except OSError as exc:
             raise AisleError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
     if args.json:

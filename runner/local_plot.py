@@ -22,7 +22,9 @@ _OUTCOME_COLOURS = {
 }
 
 
-def plot_local(world: World, results: dict[str, list], out: Path) -> Path:
+def plot_local(
+    world: World, results: dict[str, list], out: Path, how: str = "local planners alone"
+) -> Path:
     """One panel per planner: the map, every run's trajectory coloured by outcome, minima
     (x), annealing escapes (o) and virtual targets (triangles)."""
     names = list(results)
@@ -31,7 +33,7 @@ def plot_local(world: World, results: dict[str, list], out: Path) -> Path:
     g = world.grid
     extent = (0.0, g.width * g.resolution, 0.0, g.height * g.resolution)
     aspect = g.height / g.width
-    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 5.0 * aspect * rows + 1.0),
+    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, (5.0 * aspect + 0.6) * rows + 1.0),
                              squeeze=False)  # fmt: skip
     cmap = ListedColormap(["#ffffff", "#404040"])
     for ax, name in zip(axes.flat, names, strict=False):
@@ -67,7 +69,7 @@ def plot_local(world: World, results: dict[str, list], out: Path) -> Path:
         plt.Line2D([], [], ls="", marker="^", mfc="none", color="#17becf", label="virtual target"),
     ]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
-    fig.suptitle(f"{world.scenario.name}: local planners alone", fontsize=10)
+    fig.suptitle(f"{world.scenario.name}: {how}", fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
