@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+from pathlib import Path
 
 
 def xy_cells(text: str) -> tuple[int, int]:
@@ -52,3 +54,15 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
     return value
+
+
+def check_writable(path: Path, flag: str) -> None:
+    """Fail before any long work when ``path`` cannot be written (its folder is made)."""
+    from worlds.errors import AisleError
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise AisleError(f"{flag} {path}: cannot write ({exc.strerror})") from None
+    if path.is_dir() or not os.access(path.parent, os.W_OK):
+        raise AisleError(f"{flag} {path}: cannot write (not a writable file path)")

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from runner.arg_types import positive_int, positive_number
+from runner.arg_types import check_writable, positive_int, positive_number
 from runner.text_table import render_table
 from worlds.errors import AisleError
 
@@ -173,6 +173,8 @@ def run(args: argparse.Namespace) -> int:
 
     names = args.planner or local_planner_names()
     world = load(resolve(args.scenario))
+    if args.plot is not None:
+        check_writable(args.plot, "--plot")
     sc = world.scenario
     robot = sc.robots[0]
     spec = get_spec(robot.spec)

@@ -10,7 +10,7 @@ from typing import Any
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner, planner_names
-from runner.arg_types import non_negative_number, positive_number, xy_cells
+from runner.arg_types import check_writable, non_negative_number, positive_number, xy_cells
 from runner.plan_report import PathFigures, PlanReport, report
 from runner.text_table import render_table
 from worlds.errors import AisleError
@@ -125,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
     names = args.planner or planner_names()
     planners = [make_planner(name) for name in names]
     grid = load_map(args.map, args.resolution)
+    if args.plot is not None:
+        check_writable(args.plot, "--plot")
     for flag, (x, y) in (("--start", args.start), ("--goal", args.goal)):
         if not (0 <= x < grid.width and 0 <= y < grid.height):
             raise AisleError(

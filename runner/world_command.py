@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from robots.spec import get_spec
+from runner.arg_types import check_writable
 from worlds.errors import AisleError
 
 if TYPE_CHECKING:
@@ -85,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
     from runner.scenarios import load, resolve
 
     source = resolve(args.file)
+    if args.plot is not None:
+        check_writable(args.plot, "--plot")
     world = load(source)
     for line in summary(world, source):
         print(line)

@@ -56,6 +56,8 @@ def test_table_and_plot(tmp_path, capsys):
         (["trap_single", "--runs", "0"], "--runs: expected a number >= 1"),
         (["trap_single", "--max-time", "-1"], "--max-time: expected a number > 0"),
         (["nowhere.yaml"], "nowhere.yaml:1 (document): no such scenario file"),
+        (["trap_single", "--plot", "/proc/none/x.png"], "--plot /proc/none/x.png: cannot write"),
+        (["trap_single", "--global", "astar-best"], "unknown planner 'astar-best'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_two(capsys, args, needle):
@@ -69,8 +71,3 @@ def test_following_a_global_path_gets_plain_fields_past_the_trap(capsys):
                        "astar-improved")  # fmt: skip
     assert code == 0
     assert rows[0]["arrival_rate"] == 1.0 and rows[0]["collisions"] == 0
-
-
-def test_unknown_global_planner(capsys):
-    assert main(["local", "trap_single", "--global", "astar-best"]) == 2
-    assert "unknown planner 'astar-best'" in capsys.readouterr().err

@@ -49,3 +49,12 @@ def test_problems_print_one_line_each_with_exit_two(tmp_path, capsys):
     assert err == [
         f"aisle: error: {scen}:4 grid_map.file: {tmp_path / 'nowhere.map'}: no such map file",
     ]
+
+
+def test_unwritable_plot_fails_before_any_work(tmp_path, capsys):
+    assert main(["world", "trap_single", "--plot", str(tmp_path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert (
+        err.strip() == f"aisle: error: --plot {tmp_path}: cannot write (not a writable file path)"
+    )
