@@ -15,6 +15,10 @@ import numpy as np
 TURN_ANGLE = math.radians(1.0)
 #: Arc-length spacing of the resampling behind :func:`smoothness` (metres).
 SMOOTHNESS_SPACING = 0.5
+#: Driven trajectories: heading changes above 10 degrees over a 0.25 m resampling are turns,
+#: so control-tick jitter does not count.
+TRAJECTORY_TURN_ANGLE = math.radians(10.0)
+TRAJECTORY_TURN_SPACING = 0.25
 
 
 def _as_path(path: np.ndarray) -> np.ndarray:
@@ -78,6 +82,11 @@ def count_turns(
     if len(psi) < 2:
         return 0
     return int(np.count_nonzero(np.abs(_wrap(np.diff(psi))) > min_angle))
+
+
+def trajectory_turns(trajectory: np.ndarray) -> int:
+    """Turns of a driven (sampled) trajectory: the one definition the runner and analysis use."""
+    return count_turns(trajectory, TRAJECTORY_TURN_ANGLE, TRAJECTORY_TURN_SPACING)
 
 
 def smoothness(path: np.ndarray, spacing: float = SMOOTHNESS_SPACING) -> float:

@@ -17,7 +17,7 @@ from scipy import ndimage
 from planners.local_registry import make_local_planner
 from planners.local_types import Command, LocalEvent, LocalObservation
 from planners.lookahead import PathTracker
-from planners.metrics import count_turns, path_length
+from planners.metrics import path_length, trajectory_turns
 from planners.registry import make_planner
 from planners.smoothing import shortcut
 from robots.kinematics import UnicycleLimits, integrate, limit_command
@@ -26,9 +26,6 @@ from robots.spec import RobotSpec
 from worlds.scenario import Pose2D
 from worlds.world import World
 
-#: Trajectory turns: heading changes above 10 degrees over a 0.25 m resampling.
-TURN_ANGLE = math.radians(10.0)
-TURN_SPACING = 0.25
 #: How far ahead on the global path (m) the local planner's target sits.
 LOOKAHEAD = 1.0
 #: Extra inflation (m) of the global planner's grid, so paths keep off the tightest gaps.
@@ -66,7 +63,7 @@ class LocalRun:
     @property
     def turns(self) -> int:
         """Turns of the driven path (shared metric, resampled so jitter does not count)."""
-        return count_turns(self.trajectory, TURN_ANGLE, TURN_SPACING)
+        return trajectory_turns(self.trajectory)
 
 
 def drive(
