@@ -185,6 +185,8 @@ class ApfPlanner:
     dt: float
     rng: np.random.Generator
     mode: Mode = Mode.APF
+    #: The resultant force of the last tick (for logs and plots).
+    force: np.ndarray = field(default_factory=lambda: np.zeros(2))
     annealing_iterations: int = 0
     escapes: int = 0
     _temp_target: np.ndarray | None = None
@@ -595,11 +597,13 @@ class ApfPlanner:
     # ----------------------------------------------------------------- motion
     def _stop(self, obs: LocalObservation) -> Command:
         """Brake toward standstill as fast as the limits allow."""
+        self.force = np.zeros(2)
         return limit_command(STOP, obs.velocity, self.limits, self.dt)
 
     def _drive(self, obs: LocalObservation, f: np.ndarray) -> Command:
         """Head along the force; never faster than the robot can stop in the free space
         ahead (eq. 15's repulsion fades near contact, so the field alone cannot brake)."""
+        self.force = f
         n = _norm(f)
         if n < 1e-9:
             return self._stop(obs)

@@ -18,18 +18,15 @@ from planners.local_registry import make_local_planner
 from planners.local_types import Command, LocalEvent, LocalObservation
 from planners.lookahead import PathTracker
 from planners.metrics import path_length, trajectory_turns
-from planners.registry import make_planner
-from planners.smoothing import shortcut
 from robots.kinematics import UnicycleLimits, integrate, limit_command
 from robots.lidar import LidarModel, cluster_points
 from robots.spec import RobotSpec
+from runner.routing import plan_route
 from worlds.scenario import Pose2D
 from worlds.world import World
 
 #: How far ahead on the global path (m) the local planner's target sits.
 LOOKAHEAD = 1.0
-#: Extra inflation (m) of the global planner's grid, so paths keep off the tightest gaps.
-PATH_MARGIN = 0.15
 #: Sensed points further apart than this along the scan belong to different obstacles.
 CLUSTER_GAP = 0.5
 
@@ -156,21 +153,9 @@ def drive(
 def global_path(
     world: World, planner: str, radius: float, start: Pose2D, goal: tuple[float, float]
 ) -> np.ndarray | None:
-    """A global path in metres from start to goal (endpoints exact), planned on the grid
-    inflated by ``radius`` plus ``PATH_MARGIN`` so it keeps off tight gaps, or by the
-    radius alone when only a tight way exists; None when there is no way at all."""
-    for inflate in (radius + PATH_MARGIN, radius):
-        grid = world.inflated_grid(inflate)
-        a = tuple(int(v) for v in grid.world_to_cell((start.x, start.y)))
-        b = tuple(int(v) for v in grid.world_to_cell(goal))
-        result = make_planner(planner).plan(grid, a, b)
-        if result.ok:
-            break
-    else:
-        return None
-    cells = shortcut(grid, result.cells)
-    pts = grid.cell_to_world(cells)
-    return np.vstack([[start.x, start.y], pts[1:-1], [goal[0], goal[1]]])
+    """A global path in metres from start to goal (endpoints exact), or None (see
+    :func:`runner.routing.plan_route`)."""
+    return plan_route(world, planner, radius, (start.x, start.y), goal).path
 
 
 def floor_edges(world: World) -> np.ndarray:
