@@ -41,6 +41,13 @@ class PathTracker:
         """Arc length (m) of the point on the path nearest the robot, as last tracked."""
         return self._progress
 
+    def points_ahead(self, distance: float, count: int) -> np.ndarray:
+        """``count`` points evenly along the path from the tracked progress to ``distance``
+        metres past it (clipped at the path's end), ``(count, 2)``."""
+        s = np.linspace(self._progress, min(self._progress + distance, self.length), count)
+        p = self.path
+        return np.stack([np.interp(s, self._s, p[:, 0]), np.interp(s, self._s, p[:, 1])], axis=1)
+
     def target(self, xy: tuple[float, float] | np.ndarray) -> tuple[float, float]:
         """Update progress from the robot's position and return the lookahead point."""
         x = np.asarray(xy, dtype=float)

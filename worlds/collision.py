@@ -179,6 +179,11 @@ class CollisionScene:
         return list(self._robot_ids)
 
     @property
+    def moving_names(self) -> list[str]:
+        """Names of the moving obstacles, in the order they were added."""
+        return list(self._moving)
+
+    @property
     def robot_positions(self) -> np.ndarray:
         """(N, 2) robot centres in metres, in :attr:`robot_ids` order (a copy)."""
         return self._robot_xyz[:, :2].copy()
@@ -433,3 +438,33 @@ class CollisionScene:
         )
         iu = np.triu_indices(n, 1)
         return float(gap[iu].min())
+
+    def robot_clearances(self, static: np.ndarray | None = None) -> np.ndarray:
+        """Each robot's surface distance to the nearest thing of any kind, (N,) in
+        :attr:`robot_ids` order: static obstacles (FCL, or ``static`` when the caller has
+        :meth:`robot_static_distances` already), other robots (exact for upright discs) and
+        moving obstacles (FCL). Zero or less means contact."""
+        n = len(self._robot_ids)
+        if n == 0:
+            return np.zeros(0)
+        best = (
+            np.asarray(static, dtype=float).copy()
+            if static is not None
+            else self.robot_static_distances().distances.copy()
+        )
+        if n > 1:
+            xy = self._robot_xyz[:, :2]
+            diff = xy[:, None, :] - xy[None, :, :]
+            gap = np.hypot(diff[..., 0], diff[..., 1]) - (
+                self._robot_radius[:, None] + self._robot_radius[None, :]
+            )
+            np.fill_diagonal(gap, np.inf)
+            best = np.minimum(best, gap.min(axis=1))
+        if self._moving:
+            request = fcl.DistanceRequest()
+            for i, robot in enumerate(self._robot_objects):
+                for mover, _ in self._moving.values():
+                    result = fcl.DistanceResult()
+                    d = fcl.distance(robot, mover, request, result)
+                    best[i] = min(best[i], max(d, 0.0) if d > 0 else 0.0)
+        return best
