@@ -29,6 +29,7 @@ import numpy as np
 import orjson
 import trimesh
 
+from planners.episode_metrics import OUTCOMES, FleetMetrics, RobotMetrics
 from worlds.errors import AisleError
 from worlds.scenario import (
     BoxShape,
@@ -70,7 +71,9 @@ ROBOT_PATH = "/robots/{robot}/path"
 ROBOT_SCAN = "/robots/{robot}/scan"
 
 EVENT_KINDS: tuple[str, ...] = (
+    "plan",
     "replan",
+    "stalled",
     "local_minimum",
     "annealing_started",
     "annealing_escaped",
@@ -86,16 +89,7 @@ EVENT_KINDS: tuple[str, ...] = (
     "deadlock",
 )
 WARNING_EVENTS = frozenset(
-    {"annealing_failed", "collision", "stuck", "gave_up", "timeout", "deadlock"}
-)
-OUTCOMES: tuple[str, ...] = (
-    "goal_reached",
-    "gave_up",
-    "timeout",
-    "stuck",
-    "collision",
-    "deadlock",
-    "interrupted",
+    {"stalled", "annealing_failed", "collision", "stuck", "gave_up", "timeout", "deadlock"}
 )
 TIMING_KINDS: tuple[str, ...] = ("global", "local")
 LOG_LEVELS: dict[str, int] = {
@@ -466,20 +460,20 @@ def _maybe(description: str) -> dict[str, Any]:
 
 def _aisle_schemas() -> dict[str, dict[str, Any]]:
     """Aisle's own message schemas, by schema name."""
-    outcome = _object(
-        "aisle.RobotOutcome",
-        "How one robot's episode ended",
-        {
+    scalar = {"type": ["number", "integer", "string", "boolean", "null"]}
+    outcome = {
+        "title": "aisle.RobotMetrics",
+        "description": "One robot's metrics as the runner measured them live "
+        "(planners.episode_metrics.RobotMetrics; null for a non-finite number)",
+        "type": "object",
+        "properties": {
             "robot": _typed("string", "Robot id"),
             "outcome": _typed("string", "One of " + ", ".join(OUTCOMES), enum=list(OUTCOMES)),
-            "length": _maybe("Driven path length, m"),
-            "turns": _typed("integer", "Heading changes along the driven path", minimum=0),
-            "time": _maybe("Sim time from start to the end of its last task, s"),
-            "collisions": _typed("integer", "Collision events", minimum=0),
-            "min_clearance": _maybe("Smallest clearance to anything over the episode, m"),
+            "task_times_s": _numbers("Sim time each task was done, s"),
         },
-    )
-    scalar = {"type": ["number", "integer", "string", "boolean", "null"]}
+        "required": ["robot", "outcome"],
+        "additionalProperties": {"anyOf": [scalar, {"type": "array"}]},
+    }
     return {
         "aisle.FleetState": _object(
             "aisle.FleetState",
@@ -1082,42 +1076,20 @@ def timing(t_ns: int, robot: str, kind: str, seconds: float) -> Message:
     }
 
 
-@dataclass(frozen=True)
-class RobotOutcome:
-    """How one robot's episode ended, as the summary records it."""
-
-    robot: str
-    outcome: str
-    length: float
-    turns: int
-    time: float | None
-    collisions: int
-    min_clearance: float | None
-
-
 def summary(
     t_ns: int,
-    robots: Sequence[RobotOutcome],
-    fleet: Mapping[str, float | int | str | bool | None],
+    robots: Sequence[RobotMetrics],
+    fleet: FleetMetrics,
     interrupted: bool,
 ) -> Message:
-    """The /aisle/summary message written once when the episode ends or is interrupted."""
+    """The /aisle/summary message written once when the episode ends or is interrupted:
+    every robot's and the fleet's metrics as the runner measured them live."""
     outcomes = []
     for r in robots:
         if r.outcome not in OUTCOMES:
             raise ValueError(f"outcome {r.outcome!r} is not one of {', '.join(OUTCOMES)}")
-        row = asdict(r)
-        row.update(
-            length=_maybe_float(r.length),
-            turns=int(r.turns),
-            time=_maybe_float(r.time),
-            collisions=int(r.collisions),
-            min_clearance=_maybe_float(r.min_clearance),
-        )
-        outcomes.append(row)
-    plain_fleet = _plain(dict(fleet))
-    if any(isinstance(v, dict | list) for v in plain_fleet.values()):
-        raise ValueError("fleet summary values must be scalars")
+        outcomes.append(_plain(asdict(r)))
+    plain_fleet = _plain(asdict(fleet))
     return {
         "timestamp": stamp(t_ns),
         "interrupted": bool(interrupted),

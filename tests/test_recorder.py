@@ -17,6 +17,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import MCAP0_MAGIC, Writer
 
+from planners.episode_metrics import fleet_metrics, robot_metrics
 from runner import log_schema as ls
 from runner.log_reader import open_log
 from runner.recorder import Recorder
@@ -64,8 +65,10 @@ def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
         obstacle_yaw=[0.0],
     )
     evt = ls.event(150 * MS, "local_minimum", "r2", 2.5, -1.25, {"force": np.float64(0.01)})
-    outcome = ls.RobotOutcome("r1", "goal_reached", 12.5, 3, 40.05, 0, 0.31)
-    stuck = ls.RobotOutcome("r2", "stuck", 4.0, 9, None, 1, math.inf)
+    square = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]], dtype=float)
+    outcome = robot_metrics("r1", "reached", square, 40.05, [40.05], 1, np.array([0.31]), [])
+    stuck = robot_metrics("r2", "stuck", square[:2], 4.0, [], 2, np.array([]), [("collision", {})])
+    fleet = fleet_metrics([outcome, stuck], 40.05, 0)
     return [
         (ls.SCENE, 0, ls.initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)),
         (
@@ -83,7 +86,7 @@ def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
         (
             ls.SUMMARY,
             2 * 10**9,
-            ls.summary(2 * 10**9, [outcome, stuck], {"makespan": 40.05}, False),
+            ls.summary(2 * 10**9, [outcome, stuck], fleet, False),
         ),
     ]
 
