@@ -18,6 +18,18 @@ from planners.metrics import path_length, smoothness, trajectory_turns
 OUTCOMES = ("reached", "collided", "stuck", "timeout")
 
 
+def run_samples(modes: Sequence[str]) -> np.ndarray:
+    """Which of a robot's per-tick samples belong to its run: every sample while it runs,
+    and the first one that shows its outcome (the pose where it ended)."""
+    ended = np.isin(np.asarray(modes, dtype=object), OUTCOMES)
+    keep = ~ended
+    first = int(np.argmax(ended)) if ended.any() else -1
+    if first >= 0:
+        keep[first] = True
+        keep[first + 1 :] = False
+    return keep
+
+
 @dataclass(frozen=True)
 class RobotMetrics:
     """What one robot did in an episode."""

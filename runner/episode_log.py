@@ -1,0 +1,173 @@
+"""What an episode writes to its MCAP log, tick by tick, through the recorder.
+
+The scenario file is attached and the run's metadata written first; then the scene once,
+and every control tick the fleet state, the frame transforms and a pose per robot; scans
+when a robot's lidar fires, paths when a robot (re)plans, events as they happen, planning
+wall times on their own topic, and the summary at the end. With no output path nothing is
+written (the episode still runs), so tests and benchmarks can measure with and without it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+
+from planners.episode_metrics import FleetMetrics, RobotMetrics
+from robots.lidar import Scan
+from runner import log_schema as ls
+from runner.agent import RobotAgent
+from runner.recorder import Recorder
+from worlds.scenario import PlannerChoice, Pose2D
+from worlds.world import World
+
+
+def ns(t: float) -> int:
+    """Simulation seconds as integer nanoseconds (the log's time)."""
+    return round(t * 1e9)
+
+
+class EpisodeLog:
+    """The episode's log writer; a no-op when ``path`` is None."""
+
+    def __init__(
+        self,
+        path: Path | None,
+        world: World,
+        agents: Sequence[RobotAgent],
+        seed: int,
+        planners: Mapping[str, PlannerChoice],
+        scenario_text: str,
+        dt: float,
+        max_time: float,
+    ) -> None:
+        """Open the file and write the attachment and metadata (nothing else yet)."""
+        self._world = world
+        self._agents = list(agents)
+        self._ids = [a.id for a in agents]
+        self._rec: Recorder | None = None
+        if path is None:
+            return
+        self._rec = Recorder(path, overwrite=True)
+        meta = ls.run_metadata(seed, world.scenario.name, planners)
+        meta.update(
+            control_dt=repr(dt),
+            max_time=repr(float(max_time)),
+            floor=json.dumps(list(world.scenario.floor.size)),
+            robots=json.dumps(
+                {
+                    a.id: {
+                        "spec": a.spec.name,
+                        "radius": a.spec.radius,
+                        "tasks": [[t.name, list(t.point)] for t in a.tasks],
+                    }
+                    for a in agents
+                }
+            ),
+        )
+        self._rec.metadata(ls.METADATA_NAME, meta)
+        if scenario_text:
+            self._rec.attach(
+                ls.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), ls.SCENARIO_MEDIA_TYPE
+            )
+
+    def __enter__(self) -> EpisodeLog:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Finish the file (its summary and index), whatever happened."""
+        if self._rec is not None:
+            self._rec.close()
+
+    @property
+    def messages(self) -> int:
+        """Messages written so far."""
+        return self._rec.stats.messages if self._rec is not None else 0
+
+    @property
+    def write_seconds(self) -> float:
+        """Wall time spent inside the recorder's writes."""
+        return self._rec.stats.write_seconds if self._rec is not None else 0.0
+
+    # ----------------------------------------------------------------- per tick
+    def start(self, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
+        """The scene at t = 0, then the first tick."""
+        if self._rec is None:
+            return
+        w = self._world
+        robots = {a.id: (a.spec.radius, a.spec.height) for a in self._agents}
+        scene = ls.initial_scene(0, w.scenario.obstacles, robots, w.scenario.moving, w.meshes)
+        self._rec.write(ls.SCENE, 0, scene)
+        self.tick(0.0, movers, clearance)
+
+    def scan(self, t: float, agent: RobotAgent, scan: Scan) -> None:
+        """One robot's lidar sweep, in its own frame."""
+        if self._rec is not None:
+            t_ns = ns(t)
+            msg = ls.laser_scan(t_ns, agent.id, scan.ranges, float(scan.angles[0]))
+            self._rec.write(ls.scan_topic(agent.id), t_ns, msg)
+
+    def tick(self, t: float, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
+        """The fleet state, transforms and poses at ``t``, and whatever the agents queued."""
+        if self._rec is None:
+            for a in self._agents:
+                a.timings.clear()
+                a.new_path = False
+            return
+        rec, t_ns, agents = self._rec, ns(t), self._agents
+        state = ls.fleet_state(
+            t_ns,
+            self._ids,
+            x=[a.pose.x for a in agents],
+            y=[a.pose.y for a in agents],
+            yaw=[a.pose.yaw for a in agents],
+            v=[a.velocity.v for a in agents],
+            omega=[a.velocity.omega for a in agents],
+            cmd_v=[a.command.v for a in agents],
+            cmd_omega=[a.command.omega for a in agents],
+            mode=[a.mode for a in agents],
+            force_x=[a.force[0] for a in agents],
+            force_y=[a.force[1] for a in agents],
+            clearance=clearance,
+            obstacles=list(movers),
+            obstacle_x=[p.x for p in movers.values()],
+            obstacle_y=[p.y for p in movers.values()],
+            obstacle_yaw=[p.yaw for p in movers.values()],
+        )
+        rec.write(ls.STATE, t_ns, state)
+        frames = {a.id: (a.pose.x, a.pose.y, a.pose.yaw) for a in agents}
+        frames.update({name: (p.x, p.y, p.yaw) for name, p in movers.items()})
+        rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+        for a in agents:
+            pose = ls.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
+            rec.write(ls.pose_topic(a.id), t_ns, pose)
+        for a in agents:
+            if a.new_path and a.path is not None:
+                rec.write(ls.path_topic(a.id), t_ns, ls.poses_in_frame(t_ns, a.path))
+                a.new_path = False
+            for e in a.events[a.logged_events :]:
+                e_ns = ns(e.time)
+                msg = ls.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
+                rec.write(ls.EVENTS, e_ns, msg)
+                rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
+            a.logged_events = len(a.events)
+            for kind, seconds in a.timings:
+                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, a.id, kind, seconds))
+            a.timings.clear()
+
+    def finish(
+        self, t: float, robots: Sequence[RobotMetrics], fleet: FleetMetrics, interrupted: bool
+    ) -> None:
+        """The episode summary, as the runner measured it live."""
+        if self._rec is not None:
+            t_ns = ns(t)
+            self._rec.write(ls.SUMMARY, t_ns, ls.summary(t_ns, robots, fleet, interrupted))

@@ -1,0 +1,217 @@
+"""`aisle run`: one episode of a scenario in PyBullet, its per-robot table and its MCAP log."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from runner.arg_types import check_writable, non_negative_number, positive_number
+from runner.text_table import render_table
+from worlds.errors import AisleError
+
+EXIT_FAILED = 1
+EXIT_INTERRUPTED = 130
+
+
+class RunOptionError(AisleError):
+    """A flag of `aisle run` that names something that does not exist."""
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `aisle run`."""
+    p = sub.add_parser(
+        "run",
+        help="run a scenario's fleet in PyBullet and log the episode as MCAP",
+        description=(
+            "Run one episode: every robot plans globally and locally, FCL checks every "
+            "contact and clearance, and the episode is written to an MCAP file that opens in "
+            "Foxglove. Exit 0 when every robot reached its goals without a collision, 1 "
+            "otherwise, 2 for bad input, 130 when interrupted (the log is still complete)."
+        ),
+    )
+    p.add_argument("scenario", help="scenario file, or a shipped name such as warehouse_small")
+    p.add_argument("--seed", type=int, help="episode seed (default: the scenario's)")
+    p.add_argument(
+        "--out", type=Path, help="MCAP log path (default: logs/<scenario>-seed<seed>.mcap)"
+    )
+    p.add_argument("--gui", action="store_true", help="open a PyBullet window (runs in real time)")
+    p.add_argument(
+        "--max-time", type=positive_number, metavar="S", help="sim-time limit in seconds"
+    )
+    p.add_argument(
+        "--planner",
+        action="append",
+        metavar="NAME",
+        help="global and/or local planner for every robot, e.g. --planner astar-octile "
+        "--planner dwa (see `aisle planners`)",
+    )
+    p.add_argument(
+        "--drive",
+        choices=("kinematic", "wheels"),
+        default="kinematic",
+        help="kinematic: integrate the unicycle model (default, deterministic); wheels: "
+        "velocity motors on the wheel joints",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument(
+        "--progress-every",
+        type=non_negative_number,
+        default=None,
+        metavar="S",
+        help=argparse.SUPPRESS,
+    )
+    p.set_defaults(func=run)
+
+
+def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
+    """(global, local) planner names from --planner values, each from its own registry."""
+    from planners.local_registry import local_planner_names
+    from planners.registry import planner_names
+
+    chosen_global: str | None = None
+    chosen_local: str | None = None
+    for name in names or []:
+        if name in planner_names():
+            if chosen_global is not None:
+                raise RunOptionError(f"--planner: two global planners ({chosen_global}, {name})")
+            chosen_global = name
+        elif name in local_planner_names():
+            if chosen_local is not None:
+                raise RunOptionError(f"--planner: two local planners ({chosen_local}, {name})")
+            chosen_local = name
+        else:
+            known = ", ".join([*planner_names(), *local_planner_names()])
+            raise RunOptionError(f"--planner: unknown planner {name!r} (known: {known})")
+    return chosen_global, chosen_local
+
+
+def _clearance(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{value:.2f}"
+
+
+def result_table(result) -> str:
+    """The per-robot table and the fleet line."""
+    head = ["robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
+            "min clear (m)", "replans", "minima"]  # fmt: skip
+    rows = [
+        [
+            r.robot,
+            r.outcome,
+            f"{r.tasks_done}/{r.tasks_total}",
+            f"{r.length_m:.2f}",
+            str(r.turns),
+            f"{r.time_s:.2f}",
+            str(r.collisions),
+            _clearance(r.min_clearance_m),
+            str(r.replans),
+            str(r.local_minima),
+        ]
+        for r in result.robots
+    ]
+    f = result.fleet
+    fleet = (
+        f"fleet: {f.arrived}/{f.robots} arrived, makespan {f.makespan_s:.2f} s, "
+        f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
+        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+    )
+    return render_table(head, rows) + "\n" + fleet
+
+
+def result_json(result) -> dict:
+    """The result as plain JSON values."""
+    from dataclasses import asdict
+
+    def clean(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(v) for v in value]
+        return value
+
+    return clean(
+        {
+            "scenario": result.scenario,
+            "seed": result.seed,
+            "success": result.success,
+            "interrupted": result.interrupted,
+            "sim_time_s": result.sim_time,
+            "wall_s": result.wall_s,
+            "log": str(result.log_path) if result.log_path else None,
+            "robots": [asdict(r) for r in result.robots],
+            "fleet": asdict(result.fleet),
+        }
+    )
+
+
+def _progress_printer(stream, every: float):
+    """A progress callback: one line per ``every`` s of sim time, or a live line on a tty."""
+    live = stream.isatty()
+    last = [-math.inf]
+
+    def show(p) -> None:
+        if not live and p.sim_time - last[0] < every - 1e-9:
+            return
+        last[0] = p.sim_time
+        speed = p.sim_time / p.wall_s if p.wall_s > 0 else math.inf
+        text = (
+            f"[run] t = {p.sim_time:6.1f} / {p.max_time:g} s   robots done {p.done}/{p.robots}"
+            f"   {speed:5.1f}x real time"
+        )
+        if live:
+            stream.write("\r" + text)
+        else:
+            stream.write(text + "\n")
+        stream.flush()
+
+    return show, live
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the episode; 0 when every robot arrived without a collision, 1 otherwise."""
+    from runner.episode import EpisodeOptions, run_episode
+    from runner.scenarios import load, resolve
+
+    global_name, local_name = split_planners(args.planner)
+    path = resolve(args.scenario)
+    world = load(path)
+    seed = world.scenario.seed if args.seed is None else args.seed
+    out = args.out or Path("logs") / f"{world.scenario.name}-seed{seed}.mcap"
+    check_writable(out, "--out")
+    options = EpisodeOptions(
+        seed=seed,
+        max_time=args.max_time,
+        global_planner=global_name,
+        local_planner=local_name,
+        gui=args.gui,
+        drive=args.drive,
+        realtime=args.gui,
+    )
+    progress, live = (None, False)
+    if not args.quiet:
+        every = args.progress_every if args.progress_every else 10.0
+        progress, live = _progress_printer(sys.stderr, every)
+    text = Path(path).read_text(encoding="utf-8")
+    result = run_episode(world, options, out, text, progress)
+    if live:
+        sys.stderr.write("\n")
+    if args.json:
+        json.dump(result_json(result), sys.stdout, indent=2)
+        print()
+    else:
+        speed = result.sim_time / result.wall_s if result.wall_s > 0 else math.inf
+        print(
+            f"{result.scenario} (seed {result.seed}): {result.sim_time:.1f} s simulated in "
+            f"{result.wall_s:.1f} s ({speed:.0f}x real time)"
+            + (", interrupted" if result.interrupted else "")
+        )
+        print(result_table(result))
+        print(f"log written to {out} ({result.messages} messages)")
+    if result.interrupted:
+        return EXIT_INTERRUPTED
+    return 0 if result.success else EXIT_FAILED
