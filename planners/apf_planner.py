@@ -115,6 +115,10 @@ class ApfParams:
     brake_margin: float = 0.0
     #: The robot keeps this much free space (m) ahead when it brakes.
     stop_margin: float = 0.15
+    #: Braking allows for obstacles coming toward the robot at up to this speed (m/s):
+    #: 0 treats everything sensed as still (the paper's maps); a fleet among people and
+    #: other robots needs their speed, or two that meet head-on brake too late.
+    approach_speed: float = 0.0
     #: Minima within this distance of an earlier one count as the same trap.
     trap_radius: float = 1.0
     max_escapes: int = 12
@@ -157,6 +161,10 @@ class ApfParams:
                 raise ValueError(f"ApfParams.{name} must be a positive number, got {value!r}")
         if self.vt_offset < 0 or not math.isfinite(self.vt_offset):
             raise ValueError(f"ApfParams.vt_offset must be >= 0, got {self.vt_offset!r}")
+        if self.approach_speed < 0 or not math.isfinite(self.approach_speed):
+            raise ValueError(
+                f"ApfParams.approach_speed must be >= 0, got {self.approach_speed!r}"
+            )
         if self.brake_margin < 0 or not math.isfinite(self.brake_margin):
             raise ValueError(f"ApfParams.brake_margin must be >= 0, got {self.brake_margin!r}")
         for name in ("max_escapes", "descent_steps"):
@@ -617,7 +625,9 @@ class ApfPlanner:
             _free_along(x, heading, 3.0, obs.points, body),
         )
         room = max(ahead - self.params.stop_margin, 0.0)
-        v_safe = math.sqrt(2.0 * self.limits.max_accel * room)
+        a, u = self.limits.max_accel, self.params.approach_speed
+        # Stop within ``room`` while the obstacle closes in at u: v^2/2a + u v / a = room.
+        v_safe = math.sqrt(u * u + 2.0 * a * room) - u
         scale = min(scale, v_safe / self.limits.max_speed)
         return heading_command(obs.pose, obs.velocity, heading, scale, self.limits, self.dt)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +21,8 @@ class PathTracker:
     lookahead: float = 1.0
     window: float = 3.0
     _s: np.ndarray = field(init=False, repr=False)
+    _arc: list[float] = field(init=False, repr=False)
+    _points: list[tuple[float, float]] = field(init=False, repr=False)
     _progress: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
@@ -30,6 +34,8 @@ class PathTracker:
         self.path = p
         seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
         self._s = np.concatenate([[0.0], np.cumsum(seg)])
+        self._arc = self._s.tolist()
+        self._points = [(float(a), float(b)) for a, b in p]
 
     @property
     def length(self) -> float:
@@ -49,27 +55,35 @@ class PathTracker:
         return np.stack([np.interp(s, self._s, p[:, 0]), np.interp(s, self._s, p[:, 1])], axis=1)
 
     def target(self, xy: tuple[float, float] | np.ndarray) -> tuple[float, float]:
-        """Update progress from the robot's position and return the lookahead point."""
-        x = np.asarray(xy, dtype=float)
-        p, s = self.path, self._s
+        """Update progress from the robot's position and return the lookahead point.
+
+        Plain floats over the few segments in the window: this runs every control tick for
+        every robot, and numpy's per-call cost dominates on arrays this small.
+        """
+        x, y = float(xy[0]), float(xy[1])
+        p, s = self._points, self._arc
         if len(p) == 1:
-            return (float(p[0, 0]), float(p[0, 1]))
+            return p[0]
         last = len(p) - 2  # index of the last segment
-        lo = min(max(int(np.searchsorted(s, self._progress, side="right")) - 1, 0), last)
-        hi = min(
-            max(int(np.searchsorted(s, self._progress + self.window, side="right")), lo + 1),
-            last + 1,
-        )
-        a = p[lo:hi]
-        b = p[lo + 1 : hi + 1]
-        d = b - a
-        length2 = np.maximum((d * d).sum(axis=1), 1e-18)
-        t = np.clip(((x - a) * d).sum(axis=1) / length2, 0.0, 1.0)
-        closest = a + t[:, None] * d
-        k = int(np.argmin(np.hypot(*(closest - x).T)))
-        along = s[lo + k] + t[k] * np.sqrt(length2[k])
-        self._progress = max(self._progress, float(along))
-        goal_s = min(self._progress + self.lookahead, self.length)
-        tx = float(np.interp(goal_s, s, p[:, 0]))
-        ty = float(np.interp(goal_s, s, p[:, 1]))
-        return (tx, ty)
+        lo = min(max(bisect.bisect_right(s, self._progress) - 1, 0), last)
+        hi = min(max(bisect.bisect_right(s, self._progress + self.window), lo + 1), last + 1)
+        best, along = math.inf, self._progress
+        for k in range(lo, hi):
+            (ax, ay), (bx, by) = p[k], p[k + 1]
+            dx, dy = bx - ax, by - ay
+            length2 = max(dx * dx + dy * dy, 1e-18)
+            t = min(max(((x - ax) * dx + (y - ay) * dy) / length2, 0.0), 1.0)
+            d = math.hypot(ax + t * dx - x, ay + t * dy - y)
+            if d < best:
+                best, along = d, s[k] + t * math.sqrt(length2)
+        self._progress = max(self._progress, along)
+        return self._at(min(self._progress + self.lookahead, self.length))
+
+    def _at(self, arc: float) -> tuple[float, float]:
+        """The point ``arc`` metres along the path."""
+        s, p = self._arc, self._points
+        k = min(max(bisect.bisect_right(s, arc) - 1, 0), len(p) - 2)
+        seg = s[k + 1] - s[k]
+        t = 0.0 if seg <= 0 else min(max((arc - s[k]) / seg, 0.0), 1.0)
+        (ax, ay), (bx, by) = p[k], p[k + 1]
+        return (ax + t * (bx - ax), ay + t * (by - ay))

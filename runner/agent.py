@@ -86,6 +86,8 @@ class RobotAgent:
     timings: list[tuple[str, float]] = field(default_factory=list)
     new_path: bool = False
     stalled: bool = False
+    holding: bool = False
+    parked: bool = False
     _recoveries: int = 0
     _last_replan: float = -math.inf
     _history: deque[tuple[float, float, float]] = field(default_factory=deque)
@@ -116,6 +118,8 @@ class RobotAgent:
         """What the robot is doing, for the log: the local planner's mode or the outcome."""
         if not self.active:
             return self.outcome
+        if self.holding:
+            return "yield"
         mode = getattr(self.planner, "mode", None)
         return str(getattr(mode, "value", mode)) if mode is not None else "dwa"
 
@@ -209,12 +213,19 @@ class RobotAgent:
         clusters: np.ndarray,
         bounds: tuple[float, float, float, float],
         fresh_scan: bool,
+        hold: bool = False,
     ) -> Command:
-        """One control tick: recoveries, the local planner's command within the limits."""
+        """One control tick: recoveries, the local planner's command within the limits.
+        With ``hold`` the robot gives way: it brakes to a stop and waits (no stall counts)."""
         if not self.active:
             return STOP
         goal = self.goal
         assert goal is not None
+        self.holding = hold and self.planning
+        if self.holding:
+            self._history.clear()
+            self.command = STOP
+            return limit_command(STOP, self.velocity, self.limits, self.dt)
         if not self.planning:
             cmd = heading_command(
                 self.pose, self.velocity, math.atan2(goal[1] - self.pose.y, goal[0] - self.pose.x),

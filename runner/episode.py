@@ -27,19 +27,22 @@ from planners.episode_metrics import (
 )
 from planners.local_registry import make_local_planner
 from planners.local_types import STOP
+from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits, integrate
 from robots.lidar import cluster_points
 from robots.spec import get_spec
 from runner.agent import RUNNING, RobotAgent
 from runner.episode_log import EpisodeLog
+from runner.movers import Movers
 from runner.sim import Sim
 from runner.tasks import task_queue
-from worlds.routes import route_pose
-from worlds.scenario import PlannerChoice, Pose2D
+from worlds.scenario import PlannerChoice
 from worlds.world import World
 
 #: Sensed points further apart than this along the scan belong to different obstacles.
 CLUSTER_GAP = 0.5
+#: Potential-field robots in a fleet brake for things coming at them this fast (m/s).
+FLEET_APPROACH_SPEED = 1.0
 #: Two stalled robots whose surfaces are closer than this (m) are in a deadlock.
 DEADLOCK_GAP = 1.0
 
@@ -57,6 +60,8 @@ class EpisodeOptions:
     #: Off, robots drive straight at their goals and nothing avoids anything (for tests
     #: that need a collision).
     planning: bool = True
+    #: Right of way between robots (see planners.traffic); off, robots meet as obstacles.
+    traffic: bool = True
     #: Real-time pacing for the GUI (sleep so sim time runs no faster than wall time).
     realtime: bool = False
 
@@ -117,6 +122,8 @@ def _agents(world: World, options: EpisodeOptions, seed: int, dt: float) -> list
         limits = UnicycleLimits.from_spec(spec)
         local = options.local_planner or choice.local_planner
         params = dict(choice.local_params) if options.local_planner is None else {}
+        if local.startswith("apf"):
+            params = {"approach_speed": FLEET_APPROACH_SPEED, **params}
         planner = make_local_planner(
             local, limits, dt, np.random.default_rng(stream), spec.radius, **params
         )
@@ -137,11 +144,6 @@ def _agents(world: World, options: EpisodeOptions, seed: int, dt: float) -> list
             )
         )
     return agents
-
-
-def _mover_poses(world: World, t: float) -> dict[str, Pose2D]:
-    """Every moving obstacle's pose at sim time t."""
-    return {ob.name: route_pose(ob, t) for ob in world.scenario.moving}
 
 
 def _deadlocks(agents: list[RobotAgent], seen: set[tuple[str, str]], t: float) -> int:
@@ -190,6 +192,9 @@ def run_episode(
     scans: dict[str, tuple[np.ndarray, np.ndarray]] = {
         a.id: (np.empty((0, 2)), np.empty(0, dtype=np.int64)) for a in agents
     }
+    right_of_way = RightOfWay(TrafficParams(), len(agents))
+    radii = np.array([a.spec.radius for a in agents])
+    accels = np.array([a.spec.max_accel for a in agents])
     deadlock_pairs: set[tuple[str, str]] = set()
     deadlocks = 0
     history: dict[str, list[tuple[float, float, float, str]]] = {a.id: [] for a in agents}
@@ -199,11 +204,18 @@ def run_episode(
     log = EpisodeLog(out, world, agents, seed, _choices(agents), scenario_text, dt, max_time)
     with (
         log,
-        Sim(world, gui=options.gui, physics_dt=settings.physics_dt, drive=options.drive) as sim,
+        Sim(
+            world,
+            gui=options.gui,
+            physics_dt=settings.physics_dt,
+            drive=options.drive,
+            contacts=options.drive == "wheels",
+        ) as sim,
     ):
         for a in agents:
             sim.add_robot(a.id, a.spec, a.pose)
-        poses = _mover_poses(world, 0.0)
+        walkers = Movers(scenario.moving)
+        poses = walkers.poses()
         for name, pose in poses.items():
             if name not in collision.moving_names:
                 collision.add_moving(movers[name], pose.x, pose.y, pose.yaw)
@@ -230,25 +242,37 @@ def run_episode(
                 c1 = time.perf_counter()
                 stages.sensing += c1 - c0
                 fresh = {a.id for a in due}
-                for a in agents:
+                active = np.array([a.active for a in agents])
+                waits = np.zeros(len(agents), dtype=bool)
+                if options.traffic:
+                    waits = right_of_way.waits(
+                        t, dt, np.array([[a.pose.x, a.pose.y] for a in agents]),
+                        np.array([a.pose.yaw for a in agents]), radii, active,
+                        np.array([a.velocity.v for a in agents]), accels,
+                    )  # fmt: skip
+                for a, hold in zip(agents, waits, strict=True):
                     if not a.active:
                         continue
                     points, labels = scans[a.id]
-                    velocity = a.step(t, points, labels, bounds, a.id in fresh)
+                    velocity = a.step(t, points, labels, bounds, a.id in fresh, bool(hold))
                     if not a.active:
                         velocity = STOP
                     a.velocity = velocity
                     if options.drive == "wheels":
                         sim.command_wheels(a.id, velocity)
                     else:
+                        # At rest between ticks: a body stays exactly where the unicycle
+                        # model put it, so lidars see it there and an ended robot stays put.
                         a.pose = integrate(a.pose, velocity, dt)
-                        sim.set_robot_pose(a.id, a.pose, velocity)
+                        sim.set_robot_pose(a.id, a.pose)
                 c2 = time.perf_counter()
                 stages.planning += c2 - c1
                 sim.step(substeps)
+                _park(sim, agents, options.drive)
                 tick += 1
                 t = tick * dt
-                poses = _mover_poses(world, t)
+                walkers.advance(dt, np.array([[a.pose.x, a.pose.y] for a in agents]), radii)
+                poses = walkers.poses()
                 for name, pose in poses.items():
                     sim.set_moving_pose(name, pose)
                     collision.set_moving_pose(name, pose.x, pose.y, pose.yaw)
@@ -298,6 +322,16 @@ def run_episode(
         stages=stages,
         messages=log.messages,
     )
+
+
+def _park(sim: Sim, agents: list[RobotAgent], drive: str) -> None:
+    """Stop the wheels of robots that ended (a motor would keep its last target)."""
+    if drive != "wheels":
+        return
+    for a in agents:
+        if not a.active and not a.parked:
+            sim.command_wheels(a.id, STOP)
+            a.parked = True
 
 
 def _choices(agents: list[RobotAgent]) -> dict[str, PlannerChoice]:

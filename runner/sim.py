@@ -50,6 +50,9 @@ GRAVITY = 9.81
 CONTACT_DEPTH = 1e-4
 #: Collision groups: robots meet everything, the other bodies meet robots only.
 _ROBOT_GROUP, _ROBOT_MASK = 1, -1
+#: Without physics contacts a robot is in a group of its own that only rays (Bullet's default
+#: filter group, 1) test against: it collides with nothing but is still seen by every lidar.
+_RAYS_ONLY_GROUP, _RAYS_ONLY_MASK = 4, 1
 _SCENERY_GROUP, _SCENERY_MASK = 2, 1
 
 _STATIC_RGBA = (0.62, 0.58, 0.52, 1.0)
@@ -124,12 +127,20 @@ class Sim:
         gui: bool = False,
         physics_dt: float = 1.0 / 240.0,
         drive: DriveMode = "kinematic",
+        contacts: bool = True,
     ) -> None:
-        """Connect, set the step and gravity, and load the floor and the static mesh."""
+        """Connect, set the step and gravity, and load the floor and the static mesh.
+
+        With ``contacts`` off (kinematic drive only) robots take part in no physics contact:
+        rays still see them, FCL remains the judge of collisions, and a physics step no longer
+        pays for the robots' contact manifolds with the static mesh.
+        """
         if drive not in ("kinematic", "wheels"):
             raise SimError(f"drive must be 'kinematic' or 'wheels', got {drive!r}")
         if not (math.isfinite(physics_dt) and physics_dt > 0):
             raise SimError(f"physics_dt must be positive, got {physics_dt}")
+        if not contacts and drive != "kinematic":
+            raise SimError("robots need physics contacts in the wheels drive")
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
         if client < 0:
             raise SimError(f"cannot start a PyBullet {'GUI' if gui else 'DIRECT'} client")
@@ -138,6 +149,10 @@ class Sim:
         self.world = world
         self.drive: DriveMode = drive
         self.physics_dt = float(physics_dt)
+        self.contacts = bool(contacts)
+        self._robot_filter = (
+            (_ROBOT_GROUP, _ROBOT_MASK) if contacts else (_RAYS_ONLY_GROUP, _RAYS_ONLY_MASK)
+        )
         self._bodies: dict[str, int] = {}
         self._names: dict[int, str] = {}
         self._robots: dict[str, _Robot] = {}
@@ -269,7 +284,7 @@ class Sim:
             for link in range(-1, len(by_name))
             if pb.getCollisionShapeData(body, link, physicsClientId=c)
         )
-        _set_groups(c, body, links, _ROBOT_GROUP, _ROBOT_MASK)
+        _set_groups(c, body, links, *self._robot_filter)
         # A robot at rest must wake when its motors get a new target; a kinematic one keeps
         # the velocity it is given between poses.
         damping = 0.0 if self.drive == "kinematic" else _WHEELS_DAMPING
@@ -353,7 +368,8 @@ class Sim:
         pb.resetBasePositionAndOrientation(
             robot.body, (pose.x + arm[0], pose.y + arm[1], arm[2]), q, physicsClientId=c
         )
-        _set_groups(c, robot.body, robot.links, _ROBOT_GROUP, _ROBOT_MASK)
+        if self.contacts:
+            _set_groups(c, robot.body, robot.links, _ROBOT_GROUP, _ROBOT_MASK)
         v, omega = (0.0, 0.0) if velocity is None else (velocity.v, velocity.omega)
         cy, sy = math.cos(pose.yaw), math.sin(pose.yaw)
         linear = (v * cy - omega * arm[1], v * sy + omega * arm[0], 0.0)

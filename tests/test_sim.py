@@ -349,6 +349,20 @@ def test_overlapping_robots_report_a_contact_pair(small: World, drive: str) -> N
         assert sim.contact_pairs() == []
 
 
+def test_without_contacts_robots_touch_nothing_but_rays_still_see_them(small: World) -> None:
+    with Sim(small, contacts=False) as sim:
+        sim.add_robot("a", DIFFBOT, Pose2D(0.4, 3.0))  # into the west wall
+        sim.add_robot("b", DIFFBOT, Pose2D(0.8, 3.0))  # overlapping a
+        sim.add_moving(PERSON, Pose2D(1.0, 4.5))
+        sim.step(24)
+        assert sim.contact_pairs() == []
+        assert sim.robot_pose("b").x == pytest.approx(0.8, abs=1e-9)  # nothing pushed it
+        seen = sim.scan(["b"], [DIFFBOT], [Pose2D(2.5, 3.0, math.pi)])[0]
+        assert seen.ranges[0] == pytest.approx(2.5 - 0.8 - DIFFBOT.radius, abs=2e-3)
+    with pytest.raises(SimError, match="wheels"):
+        Sim(small, drive="wheels", contacts=False)
+
+
 def test_contacts_with_the_static_mesh_and_moving_obstacles(small: World) -> None:
     with Sim(small) as sim:
         sim.add_robot("r", DIFFBOT, Pose2D(0.4, 3.0))  # 0.1 m into the west wall

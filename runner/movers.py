@@ -1,0 +1,63 @@
+"""Moving obstacles over an episode: people and forklifts that follow their routes and,
+as people and drivers do, pause while a robot stands close in front of them.
+
+Each mover has its own route clock (seconds of walking done). Every tick the clock runs on
+unless a robot's surface is within ``GIVE_WAY_GAP`` inside the cone ahead of the mover;
+everything is a function of the episode's state, so a seed still fixes the run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from worlds.routes import route_pose
+from worlds.scenario import BoxShape, MovingObstacle, Pose2D
+
+#: A mover waits while a robot's surface is this close (m) in front of it ...
+GIVE_WAY_GAP = 0.5
+#: ... within this half-angle (rad) of its heading.
+GIVE_WAY_CONE = math.radians(60.0)
+
+
+def mover_radius(ob: MovingObstacle) -> float:
+    """The radius of the disc that covers the mover's footprint."""
+    if isinstance(ob.shape, BoxShape):
+        return 0.5 * math.hypot(ob.shape.size[0], ob.shape.size[1])
+    return float(ob.shape.radius)
+
+
+@dataclass
+class Movers:
+    """Every moving obstacle's route clock and pose."""
+
+    obstacles: tuple[MovingObstacle, ...]
+    clocks: dict[str, float] = field(default_factory=dict)
+    waiting: dict[str, bool] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.clocks = {ob.name: 0.0 for ob in self.obstacles}
+        self.waiting = {ob.name: False for ob in self.obstacles}
+
+    def poses(self) -> dict[str, Pose2D]:
+        """Where each mover is now."""
+        return {ob.name: route_pose(ob, self.clocks[ob.name]) for ob in self.obstacles}
+
+    def advance(self, dt: float, robots_xy: np.ndarray, robots_radius: np.ndarray) -> None:
+        """Walk each mover on by ``dt`` unless a robot stands close in front of it."""
+        now = self.poses()
+        for ob in self.obstacles:
+            pose = now[ob.name]
+            blocked = False
+            if len(robots_xy):
+                d = robots_xy - np.array([pose.x, pose.y])
+                dist = np.hypot(d[:, 0], d[:, 1])
+                gap = dist - robots_radius - mover_radius(ob)
+                bearing = np.arctan2(d[:, 1], d[:, 0]) - pose.yaw
+                ahead = np.cos(bearing) > math.cos(GIVE_WAY_CONE)
+                blocked = bool(((gap < GIVE_WAY_GAP) & ahead).any())
+            self.waiting[ob.name] = blocked
+            if not blocked:
+                self.clocks[ob.name] += dt
