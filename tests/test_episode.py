@@ -1,0 +1,227 @@
+"""Whole episodes with the real simulator, real FCL checks and real MCAP files read back."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from runner import log_schema as ls
+from runner.cli import main
+from runner.episode import EpisodeOptions, EpisodeResult, _agents, run_episode
+from runner.log_reader import open_log
+from runner.scenarios import load, resolve
+
+HEAD_ON = """
+name: head_on
+seed: 3
+floor: {size: [12.0, 6.0], resolution: 0.1}
+robots:
+  - {id: a, spec: diffbot, start: [3.0, 3.0, 0], goal: [9.0, 3.0]}
+  - {id: b, spec: diffbot, start: [9.0, 3.0, 180], goal: [3.0, 3.0]}
+episode: {max_time: 10}
+"""
+
+
+def _episode(name: str, out: Path | None, **options: object) -> EpisodeResult:
+    path = resolve(name)
+    return run_episode(load(path), EpisodeOptions(**options), out, Path(path).read_text())
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[EpisodeResult, Path]:
+    out = tmp_path_factory.mktemp("episode") / "small.mcap"
+    return _episode("warehouse_small", out), out
+
+
+def test_every_robot_of_warehouse_small_reaches_its_goals_without_collision(small_run):
+    result, _ = small_run
+    assert [r.outcome for r in result.robots] == ["reached"] * 3
+    assert [r.tasks_done for r in result.robots] == [r.tasks_total for r in result.robots]
+    assert result.fleet.collisions == 0 and result.success
+    assert all(r.min_clearance_m > 0 for r in result.robots)
+    assert all(r.length_m > 5.0 for r in result.robots)
+
+
+def test_every_topic_reads_back_with_the_mcap_reader_and_decodes(small_run):
+    result, out = small_run
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        counts: dict[str, int] = {}
+        for _, channel, message in reader.iter_messages():
+            json.loads(message.data)
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        attachments = list(reader.iter_attachments())
+    assert schemas[ls.TF] == "foxglove.FrameTransforms"
+    assert schemas[ls.SCENE] == "foxglove.SceneUpdate"
+    assert schemas[ls.pose_topic("r1")] == "foxglove.PoseInFrame"
+    assert schemas[ls.path_topic("r1")] == "foxglove.PosesInFrame"
+    assert schemas[ls.scan_topic("r1")] == "foxglove.LaserScan"
+    assert schemas[ls.EVENTS_LOG] == "foxglove.Log"
+    ticks = result.ticks + 1  # the first state is at t = 0
+    assert counts[ls.STATE] == ticks and counts[ls.TF] == ticks
+    assert counts[ls.SUMMARY] == 1 and counts[ls.SCENE] == 1
+    assert counts[ls.EVENTS] == counts[ls.EVENTS_LOG] > 0
+    assert sum(counts.values()) == result.messages
+    assert [a.name for a in attachments] == [ls.SCENARIO_ATTACHMENT]
+    assert b"warehouse_small" in attachments[0].data
+
+
+def test_log_time_is_sim_time_and_the_summary_matches_the_result(small_run):
+    result, out = small_run
+    log = open_log(out)
+    assert not log.truncated
+    assert log.run["seed"] == "7" and log.run["scenario"] == "warehouse_small"
+    states = [m for m in log.messages([ls.STATE])]
+    dt = float(log.run["control_dt"])
+    assert [m.log_time_ns for m in states[:3]] == [0, round(dt * 1e9), round(2 * dt * 1e9)]
+    (summary,) = [m.message for m in log.messages([ls.SUMMARY])]
+    assert [r["outcome"] for r in summary["robots"]] == ["reached"] * 3
+    assert summary["robots"][0]["length_m"] == pytest.approx(result.robots[0].length_m)
+    kinds = [m.message["kind"] for m in log.messages([ls.EVENTS])]
+    assert kinds.count("task_done") == 6 and kinds.count("goal_reached") == 3
+
+
+def _content(path: Path) -> str:
+    """A digest of every message but the wall-clock timings."""
+    digest = hashlib.sha256()
+    with path.open("rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.topic != ls.TIMING:
+                digest.update(channel.topic.encode() + message.log_time.to_bytes(8, "little"))
+                digest.update(message.data)
+    return digest.hexdigest()
+
+
+def test_same_scenario_and_seed_give_the_same_messages(tmp_path):
+    a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
+    _episode("warehouse_small", a, max_time=8.0)
+    _episode("warehouse_small", b, max_time=8.0)
+    assert _content(a) == _content(b)
+
+
+def test_each_robot_gets_its_own_generator_from_the_episode_seed():
+    world = load("warehouse_small")
+
+    def draws(seed: int) -> list[float]:
+        agents = _agents(world, EpisodeOptions(), seed, 0.05)
+        return [float(a.planner.rng.random()) for a in agents]
+
+    assert draws(7) == draws(7)
+    assert len(set(draws(7))) == 3  # split per robot
+    assert draws(7) != draws(8)
+
+
+def test_an_injected_collision_is_detected_and_logged(tmp_path):
+    scenario = tmp_path / "head_on.yaml"
+    scenario.write_text(HEAD_ON)
+    out = tmp_path / "head_on.mcap"
+    result = run_episode(load(scenario), EpisodeOptions(planning=False), out, HEAD_ON)
+    assert [r.outcome for r in result.robots] == ["collided", "collided"]
+    assert result.fleet.collisions == 2 and not result.success
+    assert all(r.min_clearance_m <= 0 for r in result.robots)
+    events = [m.message for m in open_log(out).messages([ls.EVENTS])]
+    hits = {(e["robot"], e["detail"]["with"]) for e in events if e["kind"] == "collision"}
+    assert hits == {("a", "b"), ("b", "a")}
+    (met,) = {e["time"] for e in events if e["kind"] == "collision"}
+    assert 1.0 < met < 4.0  # 5.4 m apart, both at up to 1.2 m/s
+
+
+def test_wheels_drive_moves_the_robots_with_motors():
+    result = _episode("warehouse_small", None, max_time=4.0, drive="wheels")
+    assert all(r.length_m > 1.0 for r in result.robots)
+    assert result.fleet.collisions == 0
+
+
+def test_aisle_run_prints_the_table_and_exits_zero(tmp_path, capsys):
+    out = tmp_path / "run.mcap"
+    status = main(["run", "warehouse_small", "--out", str(out), "--quiet"])
+    text = capsys.readouterr().out
+    assert status == 0
+    assert "r1" in text and "reached" in text and str(out) in text
+    assert open_log(out).message_count > 1000
+
+
+def test_aisle_run_json_and_a_failed_run_exit_one(tmp_path, capsys):
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(HEAD_ON.replace("max_time: 10", "max_time: 0.5"))
+    status = main(["run", str(scenario), "--out", str(tmp_path / "s.mcap"), "--quiet", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert status == 1
+    assert [r["outcome"] for r in doc["robots"]] == ["timeout", "timeout"]
+    assert doc["fleet"]["arrival_rate"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["run", "no_such_scenario"], "no_such_scenario"),
+        (["run", "warehouse_small", "--planner", "astar-nope"], "--planner"),
+        (["run", "warehouse_small", "--planner", "dwa", "--planner", "apf"], "--planner"),
+        (["run", "warehouse_small", "--max-time", "-3"], "--max-time"),
+        (["run", "warehouse_small", "--out", "/proc/nope/x.mcap"], "--out"),
+        (["run", "warehouse_small", "--drive", "legs"], "--drive"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_two(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0] and err[0].startswith("aisle: error:")
+
+
+def _start(tmp_path: Path, out: Path) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    cmd = [sys.executable, "-m", "runner.cli", "run", "warehouse_large", "--out", str(out)]
+    return subprocess.Popen(
+        [*cmd, "--max-time", "120", "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=tmp_path,
+        env=env,
+    )
+
+
+def _wait_for_bytes(proc: subprocess.Popen, out: Path, size: int) -> None:
+    deadline = time.monotonic() + 120
+    while not (out.exists() and out.stat().st_size > size):
+        assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
+        assert time.monotonic() < deadline, "the run wrote too little"
+        time.sleep(0.05)
+
+
+def test_a_run_killed_with_sigkill_leaves_every_complete_chunk_readable(tmp_path):
+    out = tmp_path / "killed.mcap"
+    proc = _start(tmp_path, out)
+    _wait_for_bytes(proc, out, 400_000)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    log = open_log(out)
+    assert log.truncated
+    states = [m.log_time_ns for m in log.messages([ls.STATE])]
+    assert len(states) > 20 and states == sorted(states)
+    assert log.last_log_time_ns >= states[-1]
+
+
+def test_a_run_stopped_with_ctrl_c_still_finishes_its_log(tmp_path):
+    out = tmp_path / "stopped.mcap"
+    proc = _start(tmp_path, out)
+    _wait_for_bytes(proc, out, 200_000)
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert b"interrupted" in stdout
+    log = open_log(out)
+    assert not log.truncated
+    (summary,) = [m.message for m in log.messages([ls.SUMMARY])]
+    assert summary["interrupted"] is True
