@@ -13,8 +13,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/aisle plan worlds/maps/warehouse_96x46.map --start 1,44 --goal 94,1 --smooth --plot logs/plan.png
-	$(BIN)/aisle local warehouse_small --global astar-improved --plot logs/local.png
+	$(BIN)/aisle run warehouse_small --out logs/warehouse_small.mcap
 
 test: $(STAMP)
 	$(BIN)/ruff check .
@@ -27,6 +26,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python bench/astar.py
+	$(BIN)/python bench/episode.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

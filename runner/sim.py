@@ -16,7 +16,9 @@ either mode; in the kinematic mode the caller's next pose wins.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import math
+import os
 import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -25,7 +27,6 @@ from types import MappingProxyType, TracebackType
 from typing import Literal
 
 import numpy as np
-import pybullet as pb
 
 from robots.kinematics import Command
 from robots.lidar import Scan
@@ -34,6 +35,22 @@ from robots.urdf_paths import WHEEL_JOINTS, WheelGeometry, urdf_path, wheel_geom
 from worlds.errors import AisleError
 from worlds.scenario import BoxShape, CylinderShape, MovingObstacle, Pose2D
 from worlds.world import World
+
+
+def _quiet_import(name: str):
+    """Import a module with file descriptor 2 closed off: pybullet prints its build time to
+    stderr on import, which would land in every user's terminal and CI log."""
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        return importlib.import_module(name)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
+pb = _quiet_import("pybullet")
 
 DriveMode = Literal["kinematic", "wheels"]
 
