@@ -1,0 +1,187 @@
+"""`aisle analyse` output: a text table per log, and JSON and CSV for scripts.
+
+JSON of one log is an object: ``log``, ``scenario``, ``seed``, ``planners``, ``truncated``,
+``truncated_at_s``, ``robots`` (one object per robot: every RobotMetrics field, ``arrived``
+and the planning times), ``fleet`` (every FleetMetrics field) and ``live_summary_agrees``.
+Non-finite numbers are null. CSV has one row per robot of every log, with the log's fields
+and its fleet figures (prefixed ``fleet_``) repeated on each row.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import asdict
+from typing import Any
+
+from analysis.metrics import Analysis, PlanningTimes
+from analysis.table import render_table
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready values: tuples as lists, non-finite floats as None."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _planning(p: PlanningTimes) -> dict[str, Any]:
+    """Planning figures without the robot id."""
+    d = asdict(p)
+    d.pop("robot")
+    return d
+
+
+def to_json(a: Analysis) -> dict[str, Any]:
+    """One log's analysis as plain JSON values."""
+    robots = [
+        {**asdict(r), "arrived": r.arrived, **_planning(p)}
+        for r, p in zip(a.robots, a.planning, strict=True)
+    ]
+    agrees = None if a.live_differences is None else not a.live_differences
+    return _plain(
+        {
+            "log": a.log,
+            "scenario": a.scenario,
+            "seed": a.seed,
+            "planners": dict(a.planners),
+            "truncated": a.truncated,
+            "truncated_at_s": a.truncated_at_s,
+            "robots": robots,
+            "fleet": asdict(a.fleet),
+            "live_summary_agrees": agrees,
+        }
+    )
+
+
+def csv_rows(a: Analysis) -> list[dict[str, Any]]:
+    """One flat row per robot: the log's fields, the robot's, then its fleet's."""
+    d = to_json(a)
+    head = {
+        "log": a.log,
+        "scenario": a.scenario,
+        "seed": a.seed,
+        "truncated": a.truncated,
+        "truncated_at_s": a.truncated_at_s,
+    }
+    fleet = {f"fleet_{k}": v for k, v in d["fleet"].items()}
+    rows = []
+    for r in d["robots"]:
+        r = {**r, "task_times_s": " ".join(repr(t) for t in r["task_times_s"])}
+        rows.append({**head, **r, **fleet})
+    return rows
+
+
+def to_csv(analyses: Sequence[Analysis]) -> str:
+    """The CSV of every log's robots (header only when there are none)."""
+    rows = [row for a in analyses for row in csv_rows(a)]
+    out = io.StringIO()
+    if rows:
+        writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({k: "" if v is None else v for k, v in row.items()} for row in rows)
+    return out.getvalue()
+
+
+def _num(value: float, digits: int = 2) -> str:
+    """A number, or '-' when not finite."""
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
+def _ms(median: float, p99: float, most: float, calls: int) -> str:
+    """'median / p99 / max (calls)' in milliseconds."""
+    if not calls:
+        return "-"
+    return f"{median * 1e3:.2f} / {p99 * 1e3:.2f} / {most * 1e3:.2f} ({calls})"
+
+
+def planner_label(planners: dict[str, Any]) -> str:
+    """'global / local' for a fleet that runs one pair, else every distinct pair."""
+    pairs = sorted({f"{p.get('global', '?')} / {p.get('local', '?')}" for p in planners.values()})
+    return ", ".join(pairs) if pairs else "planners unknown"
+
+
+def to_text(a: Analysis) -> str:
+    """The tables of one log: motion and safety, then goals and planning, then the fleet."""
+    seed = "seed ?" if a.seed is None else f"seed {a.seed}"
+    lines = [
+        f"{a.log}: {a.scenario or 'unnamed scenario'} ({seed}), "
+        f"{planner_label(dict(a.planners))}, {a.fleet.duration_s:.2f} s simulated"
+    ]
+    if a.truncated:
+        at = "?" if a.truncated_at_s is None else f"{a.truncated_at_s:.2f} s"
+        lines.append(
+            f"truncated at t = {at}: the run was cut off; robots without an ending "
+            "are 'running' and the figures cover what the log holds"
+        )
+    head = [
+        "robot",
+        "outcome",
+        "tasks",
+        "length (m)",
+        "turns",
+        "smooth",
+        "time (s)",
+        "collisions",
+        "min clear (m)",
+        "mean clear (m)",
+        "minima",
+        "escapes (iter)",
+        "virtual",
+        "replans",
+    ]
+    rows = [
+        [
+            r.robot,
+            r.outcome,
+            f"{r.tasks_done}/{r.tasks_total}",
+            _num(r.length_m),
+            str(r.turns),
+            _num(r.smoothness, 3),
+            _num(r.time_s),
+            str(r.collisions),
+            _num(r.min_clearance_m),
+            _num(r.mean_clearance_m),
+            str(r.local_minima),
+            f"{r.escapes} ({r.annealing_iterations})",
+            str(r.virtual_targets),
+            str(r.replans),
+        ]
+        for r in a.robots
+    ]
+    lines.append(render_table(head, rows))
+    head2 = [
+        "robot",
+        "task times (s)",
+        "global plan ms: median / p99 / max (calls)",
+        "local plan ms: median / p99 / max (calls)",
+    ]
+    rows2 = [
+        [
+            r.robot,
+            ", ".join(f"{t:.2f}" for t in r.task_times_s) or "-",
+            _ms(p.global_median_s, p.global_p99_s, p.global_max_s, p.global_calls),
+            _ms(p.local_median_s, p.local_p99_s, p.local_max_s, p.local_calls),
+        ]
+        for r, p in zip(a.robots, a.planning, strict=True)
+    ]
+    lines.append("")
+    lines.append(render_table(head2, rows2, left=2))
+    f = a.fleet
+    lines.append(
+        f"fleet: {f.arrived}/{f.robots} arrived ({100 * f.arrival_rate:.0f}%), makespan "
+        f"{f.makespan_s:.2f} s, sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
+        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+    )
+    if a.live_differences:
+        lines.append(
+            "note: the log's live summary differs from these figures: "
+            + "; ".join(a.live_differences)
+        )
+    return "\n".join(lines)
