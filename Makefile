@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(BIN)/aisle run warehouse_small --out logs/warehouse_small.mcap
+	$(BIN)/aisle analyse logs/warehouse_small.mcap --plot logs
 
 test: $(STAMP)
 	$(BIN)/ruff check .

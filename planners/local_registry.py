@@ -139,3 +139,16 @@ def make_local_planner(
 def local_planner_summary(name: str) -> str:
     """The one-line description of a registered local planner."""
     return _REGISTRY[name].summary
+
+
+def warm_up_local_planner(name: str, limits: UnicycleLimits, radius: float) -> None:
+    """Step a throwaway planner once on a small scene, so every compiled kernel is loaded
+    before anything is timed (its generator is its own, not an episode's)."""
+    from worlds.scenario import Pose2D
+
+    points = np.array([[1.0, 0.5], [1.0, 0.6], [1.0, 0.7], [-1.0, 0.0]])
+    obs = LocalObservation(
+        0.0, Pose2D(0.0, 0.0, 0.0), Command(0.0, 0.0), (3.0, 0.0), (3.0, 0.0), points,
+        np.array([0, 0, 0, 1]),
+    )  # fmt: skip
+    make_local_planner(name, limits, 0.05, np.random.default_rng(0), radius).step(obs)

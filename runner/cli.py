@@ -7,7 +7,15 @@ import os
 import sys
 from collections.abc import Sequence
 
-from runner import local_command, plan_command, run_command, validate_command, world_command
+from runner import (
+    analyse_command,
+    compare_command,
+    local_command,
+    plan_command,
+    run_command,
+    validate_command,
+    world_command,
+)
 from worlds.errors import AisleError
 
 EXIT_USAGE = 2
@@ -33,6 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
     world_command.add_parser(sub)
     local_command.add_parser(sub)
     run_command.add_parser(sub)
+    analyse_command.add_parser(sub)
+    compare_command.add_parser(sub)
     planners = sub.add_parser("planners", help="list the global planners")
     planners.set_defaults(func=plan_command.list_planners)
     return parser

@@ -25,7 +25,8 @@ from planners.episode_metrics import (
     robot_metrics,
     run_samples,
 )
-from planners.local_registry import make_local_planner
+from planners.grid_search import warm_up
+from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import STOP
 from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits, integrate
@@ -198,6 +199,9 @@ def run_episode(
     deadlock_pairs: set[tuple[str, str]] = set()
     deadlocks = 0
     history: dict[str, list[tuple[float, float, float, str]]] = {a.id: [] for a in agents}
+    warm_up()
+    for first in {(a.planner_name, a.spec.name): a for a in agents}.values():
+        warm_up_local_planner(first.planner_name, first.limits, first.spec.radius)
     tick = 0
     interrupted = False
     wall0 = time.perf_counter()

@@ -150,21 +150,9 @@ def table(rows: list[Summary]) -> str:
     return render_table(head, body)
 
 
-def _warm_up_observation():
-    """A small scene that runs every compiled kernel once, outside the timed steps."""
-    from planners.local_types import Command, LocalObservation
-    from worlds.scenario import Pose2D
-
-    points = np.array([[1.0, 0.5], [1.0, 0.6], [1.0, 0.7], [-1.0, 0.0]])
-    return LocalObservation(
-        0.0, Pose2D(0.0, 0.0, 0.0), Command(0.0, 0.0), (3.0, 0.0), (3.0, 0.0), points,
-        np.array([0, 0, 0, 1]),
-    )  # fmt: skip
-
-
 def run(args: argparse.Namespace) -> int:
     """Drive every requested planner; 0 when every run arrived, 1 otherwise."""
-    from planners.local_registry import local_planner_names, make_local_planner
+    from planners.local_registry import local_planner_names, warm_up_local_planner
     from planners.registry import make_planner
     from robots.kinematics import UnicycleLimits
     from robots.spec import get_spec
@@ -180,8 +168,7 @@ def run(args: argparse.Namespace) -> int:
     spec = get_spec(robot.spec)
     limits = UnicycleLimits.from_spec(spec)
     for name in names:  # fail on a bad name before any driving, and compile kernels
-        warm = make_local_planner(name, limits, 0.05, np.random.default_rng(0), spec.radius)
-        warm.step(_warm_up_observation())
+        warm_up_local_planner(name, limits, spec.radius)
     if args.global_planner is not None:
         make_planner(args.global_planner)
     seed = sc.seed if args.seed is None else args.seed
