@@ -6,10 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from planners.episode_metrics import fleet_metrics, robot_metrics
 from worlds.collision import CollisionScene
-from worlds.scenario import BoxShape, MovingObstacle, RobotFootprint
+from worlds.scenario import BoxShape, CylinderShape, MovingObstacle, RobotFootprint
 
 
 def _square(side: float = 2.0, step: float = 0.05) -> np.ndarray:
@@ -73,3 +75,21 @@ def test_robot_clearances_take_the_nearest_thing_of_any_kind():
     assert gaps[1] == pytest.approx(1.0 - 0.3, abs=1e-6)  # the cart's face is 1.0 from b
     scene.set_moving_pose("cart", 3.0, 0.5)
     assert scene.robot_clearances()[1] == 0.0
+
+
+@given(
+    st.floats(-3, 3), st.floats(-3, 3), st.floats(-3.2, 3.2),
+    st.sampled_from(["box", "cylinder"]),
+)  # fmt: skip
+def test_mover_clearance_agrees_with_fcl(x, y, yaw, kind):
+    import fcl
+
+    shape = BoxShape((1.2, 0.6, 1.0)) if kind == "box" else CylinderShape(0.35, 1.8)
+    scene = CollisionScene()
+    scene.add_robot("r", RobotFootprint(0.3, 0.4), x, y)
+    scene.add_moving(MovingObstacle("m", shape, ((0, 0), (1, 0)), 1.0), 0.0, 0.0, yaw)
+    ours = scene.robot_clearances()[0]
+    robot = fcl.CollisionObject(fcl.Cylinder(0.3, 0.4), fcl.Transform(np.array([x, y, 0.2])))
+    (mover, _), = scene._moving.values()
+    theirs = max(fcl.distance(robot, mover, fcl.DistanceRequest(), fcl.DistanceResult()), 0.0)
+    assert ours == pytest.approx(theirs, abs=2e-3)

@@ -137,6 +137,8 @@ class CollisionScene:
         self._robot_xyz = np.zeros((0, 3))  # centres; z is half the robot's height
         self._robot_radius = np.zeros(0)
         self._moving: dict[str, tuple[fcl.CollisionObject, float]] = {}  # name -> (obj, centre z)
+        # name -> [x, y, yaw, half x, half y] of a box, or [x, y, yaw, radius, -1] of a cylinder
+        self._moving_plan: dict[str, list[float]] = {}
 
         self._dist_request = fcl.DistanceRequest(enable_nearest_points=True)
         self._dist_data = fcl.DistanceData(self._dist_request, fcl.DistanceResult())
@@ -218,6 +220,10 @@ class CollisionScene:
             z = float(shape.height) / 2
         obj = fcl.CollisionObject(geom, fcl.Transform(_yaw_matrix(yaw), np.array([x, y, z])))
         self._moving[ob.name] = (obj, z)
+        half = (float(shape.size[0]) / 2, float(shape.size[1]) / 2) if isinstance(
+            shape, BoxShape
+        ) else (float(shape.radius), -1.0)
+        self._moving_plan[ob.name] = [x, y, yaw, *half]
         self._dynamic_owner[id(geom)] = (False, ob.name)
         self._dynamic.registerObject(obj)
         self._dirty = True
@@ -244,6 +250,7 @@ class CollisionScene:
     def set_moving_pose(self, name: str, x: float, y: float, yaw: float = 0.0) -> None:
         """Move a moving obstacle to (x, y) with heading ``yaw``."""
         obj, z = self._moving[name]
+        self._moving_plan[name][:3] = [x, y, yaw]
         obj.setTransform(fcl.Transform(_yaw_matrix(yaw), np.array([x, y, z])))
         self._dirty = True
 
@@ -442,8 +449,9 @@ class CollisionScene:
     def robot_clearances(self, static: np.ndarray | None = None) -> np.ndarray:
         """Each robot's surface distance to the nearest thing of any kind, (N,) in
         :attr:`robot_ids` order: static obstacles (FCL, or ``static`` when the caller has
-        :meth:`robot_static_distances` already), other robots (exact for upright discs) and
-        moving obstacles (FCL). Zero or less means contact."""
+        :meth:`robot_static_distances` already), other robots (negative when they overlap)
+        and moving obstacles (0 in contact); robots, people and forklifts stand upright on
+        one floor, so the last two are exact plane geometry rather than FCL queries."""
         n = len(self._robot_ids)
         if n == 0:
             return np.zeros(0)
@@ -460,11 +468,14 @@ class CollisionScene:
             )
             np.fill_diagonal(gap, np.inf)
             best = np.minimum(best, gap.min(axis=1))
-        if self._moving:
-            request = fcl.DistanceRequest()
-            for i, robot in enumerate(self._robot_objects):
-                for mover, _ in self._moving.values():
-                    result = fcl.DistanceResult()
-                    d = fcl.distance(robot, mover, request, result)
-                    best[i] = min(best[i], max(d, 0.0) if d > 0 else 0.0)
+        xy, r = self._robot_xyz[:, :2], self._robot_radius
+        for mx, my, yaw, hx, hy in self._moving_plan.values():
+            dx, dy = xy[:, 0] - mx, xy[:, 1] - my
+            if hy < 0:  # an upright cylinder: exact, as for two robots
+                gap = np.hypot(dx, dy) - r - hx
+            else:  # an upright box: distance to its footprint rectangle
+                c, s_ = math.cos(yaw), math.sin(yaw)
+                lx, ly = np.abs(c * dx + s_ * dy) - hx, np.abs(-s_ * dx + c * dy) - hy
+                gap = np.hypot(np.maximum(lx, 0.0), np.maximum(ly, 0.0)) - r
+            best = np.minimum(best, np.maximum(gap, 0.0))
         return best
