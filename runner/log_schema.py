@@ -30,6 +30,7 @@ import orjson
 import trimesh
 
 from planners.episode_metrics import OUTCOMES, FleetMetrics, RobotMetrics
+from planners.local_types import EVENT_KINDS as LOCAL_EVENT_KINDS
 from worlds.errors import AisleError
 from worlds.scenario import (
     BoxShape,
@@ -70,23 +71,17 @@ ROBOT_POSE = "/robots/{robot}/pose"
 ROBOT_PATH = "/robots/{robot}/path"
 ROBOT_SCAN = "/robots/{robot}/scan"
 
+#: The runner's own event kinds, then every kind the local planners report.
 EVENT_KINDS: tuple[str, ...] = (
     "plan",
     "replan",
     "stalled",
-    "local_minimum",
-    "annealing_started",
-    "annealing_escaped",
-    "annealing_failed",
-    "virtual_target_set",
-    "virtual_target_released",
     "collision",
     "stuck",
     "task_done",
-    "goal_reached",
-    "gave_up",
     "timeout",
     "deadlock",
+    *LOCAL_EVENT_KINDS,
 )
 WARNING_EVENTS = frozenset(
     {"stalled", "annealing_failed", "collision", "stuck", "gave_up", "timeout", "deadlock"}
