@@ -88,6 +88,8 @@ class RobotAgent:
     stalled: bool = False
     holding: bool = False
     parked: bool = False
+    #: True once the robot has left the floor (its tasks done, ``on_done: leave``).
+    left: bool = False
     _recoveries: int = 0
     _last_replan: float = -math.inf
     _history: deque[tuple[float, float, float]] = field(default_factory=deque)

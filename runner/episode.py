@@ -272,10 +272,10 @@ def run_episode(
                 c2 = time.perf_counter()
                 stages.planning += c2 - c1
                 sim.step(substeps)
-                _park(sim, agents, options.drive)
+                log.left(tick * dt, _park(sim, agents, options.drive, settings.on_done))
                 tick += 1
                 t = tick * dt
-                walkers.advance(dt, np.array([[a.pose.x, a.pose.y] for a in agents]), radii)
+                walkers.advance(dt, _where(agents), radii)
                 poses = walkers.poses()
                 for name, pose in poses.items():
                     sim.set_moving_pose(name, pose)
@@ -328,14 +328,29 @@ def run_episode(
     )
 
 
-def _park(sim: Sim, agents: list[RobotAgent], drive: str) -> None:
-    """Stop the wheels of robots that ended (a motor would keep its last target)."""
-    if drive != "wheels":
-        return
+def _park(sim: Sim, agents: list[RobotAgent], drive: str, on_done: str) -> list[str]:
+    """Stop the wheels of robots that ended (a motor would keep its last target), and take
+    robots that are done off the floor when the scenario says they leave; who left now."""
+    left = []
     for a in agents:
-        if not a.active and not a.parked:
+        if a.active or a.parked:
+            continue
+        a.parked = True
+        if on_done == "leave" and a.outcome == "reached":
+            sim.remove_robot(a.id)
+            a.left = True
+            left.append(a.id)
+        elif drive == "wheels":
             sim.command_wheels(a.id, STOP)
-            a.parked = True
+    return left
+
+
+def _where(agents: list[RobotAgent]) -> np.ndarray:
+    """Where each robot physically is: its pose, or far off the floor once it has left
+    (each in its own place, so robots that left meet nothing, not even each other)."""
+    return np.array(
+        [[-1e4 - 10.0 * i, -1e4] if a.left else [a.pose.x, a.pose.y] for i, a in enumerate(agents)]
+    )
 
 
 def _choices(agents: list[RobotAgent]) -> dict[str, PlannerChoice]:
@@ -368,7 +383,7 @@ def _check(
     """FCL contacts and clearance for every robot (a contact ends it as collided); each
     robot's sample of this tick goes to ``history``; returns the clearances."""
     collision = world.collision
-    collision.set_robot_poses(np.array([[a.pose.x, a.pose.y] for a in agents]))
+    collision.set_robot_poses(_where(agents))
     static = collision.robot_static_distances()
     gaps = [float(g) for g in collision.robot_clearances(static.distances)]
     by_id = {a.id: a for a in agents}
@@ -385,7 +400,7 @@ def _check(
     w, h = world.scenario.floor.size
     for a in agents:
         r = a.spec.radius
-        if not (r <= a.pose.x <= w - r and r <= a.pose.y <= h - r):
+        if a.active and not (r <= a.pose.x <= w - r and r <= a.pose.y <= h - r):
             hits.setdefault(a.id, []).append("floor_edge")
     for robot_id, others in hits.items():
         a = by_id[robot_id]

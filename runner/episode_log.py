@@ -109,6 +109,12 @@ class EpisodeLog:
         self._rec.write(ls.SCENE, 0, scene)
         self.tick(0.0, movers, clearance)
 
+    def left(self, t: float, robot_ids: Sequence[str]) -> None:
+        """Robots that left the floor disappear from the 3-D scene."""
+        if self._rec is not None and robot_ids:
+            t_ns = ns(t)
+            self._rec.write(ls.SCENE, t_ns, ls.scene_update(t_ns, deleted_ids=list(robot_ids)))
+
     def scan(self, t: float, agent: RobotAgent, scan: Scan) -> None:
         """One robot's lidar sweep, in its own frame."""
         if self._rec is not None:

@@ -395,6 +395,14 @@ class Sim:
             for joint, speed in zip(robot.joints, self._wheel_speeds(robot, v, omega), strict=True):
                 pb.resetJointState(robot.body, joint, 0.0, speed, physicsClientId=c)
 
+    def remove_robot(self, robot_id: str) -> None:
+        """Take a robot's body out of the world (it left the floor): nothing sees it after."""
+        robot = self._robot(robot_id)
+        pb.removeBody(robot.body, physicsClientId=self.client_id)
+        del self._robots[robot_id]
+        body = self._bodies.pop(robot_id)
+        self._names.pop(body, None)
+
     def set_moving_pose(self, name: str, pose: Pose2D) -> None:
         """Teleport a moving obstacle to ``pose``."""
         c = self.client_id

@@ -225,3 +225,41 @@ def test_a_run_stopped_with_ctrl_c_still_finishes_its_log(tmp_path):
     assert not log.truncated
     (summary,) = [m.message for m in log.messages([ls.SUMMARY])]
     assert summary["interrupted"] is True
+
+
+SHARED_GOAL = """
+name: shared_goal
+seed: 5
+floor: {size: [12.0, 8.0], resolution: 0.1}
+robots:
+  - {id: a, spec: diffbot, start: [3.5, 4.0, 0], goal: [9.0, 4.0]}
+  - {id: b, spec: diffbot, start: [1.0, 4.0, 0], goal: [9.0, 4.0]}
+episode: {max_time: 40, on_done: ON_DONE}
+"""
+
+
+@pytest.mark.parametrize("on_done", ["stay", "leave"])
+def test_robots_that_leave_free_their_station_for_the_next(tmp_path, on_done):
+    text = SHARED_GOAL.replace("ON_DONE", on_done)
+    scenario = tmp_path / "shared.yaml"
+    scenario.write_text(text)
+    out = tmp_path / "shared.mcap"
+    result = run_episode(load(scenario), EpisodeOptions(), out, text)
+    outcomes = [r.outcome for r in result.robots]
+    assert result.fleet.collisions == 0
+    scenes = [m.message for m in open_log(out).messages([ls.SCENE])]
+    if on_done == "leave":
+        assert outcomes == ["reached", "reached"]
+        deleted = [d["id"] for s in scenes[1:] for d in s["deletions"]]
+        assert deleted == ["a", "b"]
+    else:
+        assert outcomes[0] == "reached" and outcomes[1] != "reached"  # a sits on the goal
+        assert len(scenes) == 1
+
+
+def test_on_done_must_be_stay_or_leave(tmp_path, capsys):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(SHARED_GOAL.replace("ON_DONE", "vanish"))
+    assert main(["run", str(scenario)]) == 2
+    err = capsys.readouterr().err
+    assert "episode.on_done" in err and "vanish" in err

@@ -148,11 +148,14 @@ class MovingObstacle:
 
 @dataclass(frozen=True)
 class EpisodeSettings:
-    """Simulation timing: physics step, control rate, and the sim-time limit."""
+    """Simulation timing (physics step, control rate, sim-time limit), and what a robot
+    does when its last task is done: ``stay`` where it is (an obstacle for the others), or
+    ``leave`` the floor, as robots of a busy fleet head off to park and charge."""
 
     physics_dt: float = 1.0 / 240.0
     control_rate: float = 20.0
     max_time: float = 120.0
+    on_done: Literal["stay", "leave"] = "stay"
 
 
 @dataclass(frozen=True)

@@ -483,16 +483,17 @@ def _moving(f: Fields, path: KeyPath, value: object) -> MovingObstacle | None:
 
 def _episode(f: Fields, value: object) -> EpisodeSettings | None:
     p: KeyPath = ("episode",)
-    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time"))
+    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time", "on_done"))
     if m is None:
         return None
     d = EpisodeSettings()
     dt = f.number((*p, "physics_dt"), m.get("physics_dt", d.physics_dt), 1e-5, 0.1, True)
     rate = f.number((*p, "control_rate"), m.get("control_rate", d.control_rate), 0.0, 1000.0, True)
     tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), 0.0, 86_400.0, True)
-    if dt is None or rate is None or tmax is None:
+    on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ("stay", "leave"))
+    if dt is None or rate is None or tmax is None or on_done is None:
         return None
     if rate * dt > 1.0 + 1e-9:
         f.add((*p, "control_rate"), f"{rate:g} Hz is faster than the physics step {dt:g} s")
         return None
-    return EpisodeSettings(dt, rate, tmax)
+    return EpisodeSettings(dt, rate, tmax, on_done)  # type: ignore[arg-type]

@@ -103,6 +103,7 @@ moving:
 
 episode:
   max_time: 600
+  on_done: leave               # robots that are done head off the floor: drop stations are shared
 
 planner:
   global: astar-improved
