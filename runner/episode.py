@@ -301,6 +301,8 @@ def run_episode(
                         time.sleep(lag)
         except KeyboardInterrupt:
             interrupted = True
+            for samples in history.values():  # a tick checked but not logged is dropped
+                del samples[log.ticks :]
         t = tick * dt
         if any(a.active for a in agents):
             for a in agents:

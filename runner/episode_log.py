@@ -47,6 +47,8 @@ class EpisodeLog:
         self._agents = list(agents)
         self._ids = [a.id for a in agents]
         self._rec: Recorder | None = None
+        #: Ticks logged so far (counted without a file too).
+        self.ticks = 0
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
@@ -124,6 +126,7 @@ class EpisodeLog:
 
     def tick(self, t: float, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
         """The fleet state, transforms and poses at ``t``, and whatever the agents queued."""
+        self.ticks += 1
         if self._rec is None:
             for a in self._agents:
                 a.timings.clear()
