@@ -114,12 +114,13 @@ class _Calls:
         self.seconds: dict[tuple[str, str], array] = {}
 
     def add(self, msg: Mapping[str, Any]) -> None:
-        """Append one /aisle/timing message."""
-        key = (msg["robot"], msg["kind"])
-        col = self.seconds.get(key)
-        if col is None:
-            col = self.seconds[key] = array("d")
-        col.append(msg["seconds"])
+        """Append one /aisle/timing message (one tick's calls of one kind)."""
+        kind = msg["kind"]
+        for robot, seconds in zip(msg["robots"], msg["seconds"], strict=True):
+            col = self.seconds.get((robot, kind))
+            if col is None:
+                col = self.seconds[robot, kind] = array("d")
+            col.append(seconds)
 
     def by_robot(self, robots: list[str]) -> dict[str, PlanningCalls]:
         """Each robot's calls (robots that only appear in timings come last)."""

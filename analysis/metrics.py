@@ -175,6 +175,6 @@ def analyse(episode: Episode) -> Analysis:
         planning=tuple(planning_times(episode, r) for r in episode.robots),
         fleet=fleet,
         truncated=episode.truncated,
-        truncated_at_s=episode.last_log_time_s if episode.truncated else None,
+        truncated_at_s=episode.end_time_s if episode.truncated else None,  # last whole tick
         live_differences=None if summary is None else live_differences(summary, robots, fleet),
     )

@@ -171,7 +171,7 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
                     happened.append(("plan", {"reason": "start" if k == 0 else "next_task"}))
                     ahead = np.column_stack([x[k : k + 40, j], y[k : k + 40, j]])
                     rec.write(ls.path_topic(r), t_ns, ls.poses_in_frame(t_ns, ahead))
-                    rec.write(ls.TIMING, t_ns, ls.timing(t_ns, r, "global", 0.002))
+                    rec.write(ls.TIMING, t_ns, ls.timing(t_ns, "global", [r], [0.002]))
                 if 0 < k < ticks - 1 and k % TASK_EVERY == 0:
                     happened.append(("task_done", {"task": f"t{k // TASK_EVERY}", "index": 0.0}))
                 if (k + 37 * j) % 997 == 0:
@@ -183,7 +183,9 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
                     rec.write(ls.EVENTS, t_ns, msg)
                     rec.write(ls.EVENTS_LOG, t_ns, ls.event_log(msg))
                 events[j] += happened
-                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, r, "local", rng.uniform(1e-4, 1e-3)))
+                rec.write(
+                    ls.TIMING, t_ns, ls.timing(t_ns, "local", [r], [rng.uniform(1e-4, 1e-3)])
+                )
         end = (ticks - 1) * DT
         figures = [
             robot_metrics(

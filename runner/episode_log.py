@@ -169,8 +169,12 @@ class EpisodeLog:
                 rec.write(ls.EVENTS, e_ns, msg)
                 rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
             a.logged_events = len(a.events)
-            for kind, seconds in a.timings:
-                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, a.id, kind, seconds))
+        for kind in ls.TIMING_KINDS:
+            calls = [(a.id, sec) for a in agents for k, sec in a.timings if k == kind]
+            if calls:
+                robots, seconds = zip(*calls, strict=True)
+                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, kind, robots, seconds))
+        for a in agents:
             a.timings.clear()
 
     def finish(

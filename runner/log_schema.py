@@ -508,12 +508,13 @@ def _aisle_schemas() -> dict[str, dict[str, Any]]:
         ),
         "aisle.Timing": _object(
             "aisle.Timing",
-            "Wall-clock time of one planning call (the only wall-clock values in a log)",
+            "Wall-clock times of the planning calls of one tick, one per listed robot (the "
+            "only wall-clock values in a log)",
             {
-                "timestamp": _time("Simulation time of the call"),
-                "robot": _typed("string", "Robot id"),
+                "timestamp": _time("Simulation time of the calls"),
                 "kind": _typed("string", "Planner layer", enum=list(TIMING_KINDS)),
-                "seconds": _typed("number", "Wall-clock seconds spent planning"),
+                "robots": _strings("Robot id of each call"),
+                "seconds": _numbers("Wall-clock seconds each call spent planning"),
             },
         ),
         "aisle.Summary": _object(
@@ -1059,15 +1060,19 @@ def event_log(message: Mapping[str, Any]) -> Message:
     return log_entry(t_ns, text, level)
 
 
-def timing(t_ns: int, robot: str, kind: str, seconds: float) -> Message:
-    """An /aisle/timing message: wall-clock seconds of one global or local planning call."""
+def timing(t_ns: int, kind: str, robots: Sequence[str], seconds: Sequence[float]) -> Message:
+    """An /aisle/timing message: wall-clock seconds of one tick's global or local planning
+    calls, one per listed robot (a robot may appear more than once). One message a tick
+    rather than one a call keeps a 50-robot fleet's timings from costing 50 messages."""
     if kind not in TIMING_KINDS:
         raise ValueError(f"timing kind {kind!r} is not one of {', '.join(TIMING_KINDS)}")
+    if len(robots) != len(seconds):
+        raise ValueError(f"{len(robots)} robots but {len(seconds)} timings")
     return {
         "timestamp": stamp(t_ns),
-        "robot": robot,
         "kind": kind,
-        "seconds": _finite(seconds, "seconds"),
+        "robots": [str(r) for r in robots],
+        "seconds": [_finite(v, "seconds") for v in seconds],
     }
 
 

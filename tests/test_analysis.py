@@ -131,12 +131,10 @@ def write_handmade(path: Path, ticks: int = TICKS, full_metadata: bool = True) -
                 pos = {"r1": (x1, y1), "r2": (x2, 5.0), "r3": (8.0, 8.0)}[robot]
                 rec.write(ls.EVENTS, t, ls.event(t, kind, robot, *pos, detail))
             if k == 0:
-                for s in (0.1, 0.3, 0.2):
-                    rec.write(ls.TIMING, t, ls.timing(t, "r1", "global", s))
+                rec.write(ls.TIMING, t, ls.timing(t, "global", ["r1"] * 3, [0.1, 0.3, 0.2]))
             if 1 <= k <= 50:
-                for j in range(2):
-                    ms = 2 * (k - 1) + j + 1  # 1 .. 100 ms over the run
-                    rec.write(ls.TIMING, t, ls.timing(t, "r1", "local", ms / 1000))
+                ms = [2 * (k - 1) + j + 1 for j in range(2)]  # 1 .. 100 ms over the run
+                rec.write(ls.TIMING, t, ls.timing(t, "local", ["r1", "r1"], [v / 1000 for v in ms]))
 
 
 @pytest.fixture(scope="module")
@@ -297,7 +295,9 @@ def test_bad_files_raise_one_line_naming_the_file(tmp_path: Path, handmade: Path
         w.finish()
     damaged = tmp_path / "damaged.mcap"
     data = handmade.read_bytes()
-    damaged.write_bytes(flip(data, len(data) // 3))
+    for at in range(len(data) // 3, 2 * len(data) // 3, 97):  # the middle third, throughout
+        data = flip(data, at)
+    damaged.write_bytes(data)
     for path, kind in (
         (text, ForeignLogError),
         (empty, ForeignLogError),

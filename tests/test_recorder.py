@@ -82,7 +82,7 @@ def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
         (ls.STATE, 100 * MS, state),
         (ls.EVENTS, 150 * MS, evt),
         (ls.EVENTS_LOG, 150 * MS, ls.event_log(evt)),
-        (ls.TIMING, 150 * MS, ls.timing(150 * MS, "r2", "local", 0.0012)),
+        (ls.TIMING, 150 * MS, ls.timing(150 * MS, "local", ["r2"], [0.0012])),
         (
             ls.SUMMARY,
             2 * 10**9,
