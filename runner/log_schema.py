@@ -1004,25 +1004,32 @@ def fleet_state(
     modes = [str(m) for m in mode]
     if len(modes) != n:
         raise ValueError(f"mode has {len(modes)} values, expected {n}")
-    return {
-        "timestamp": stamp(t_ns),
-        "robots": [str(r) for r in robots],
-        "x": _floats(x, n, "x"),
-        "y": _floats(y, n, "y"),
-        "yaw": _floats(yaw, n, "yaw"),
-        "v": _floats(v, n, "v"),
-        "omega": _floats(omega, n, "omega"),
-        "cmd_v": _floats(cmd_v, n, "cmd_v"),
-        "cmd_omega": _floats(cmd_omega, n, "cmd_omega"),
-        "mode": modes,
-        "force_x": _floats(force_x, n, "force_x"),
-        "force_y": _floats(force_y, n, "force_y"),
-        "clearance": _floats(clearance, n, "clearance"),
-        "obstacles": [str(o) for o in obstacles],
-        "obstacle_x": _floats(obstacle_x, k, "obstacle_x"),
-        "obstacle_y": _floats(obstacle_y, k, "obstacle_y"),
-        "obstacle_yaw": _floats(obstacle_yaw, k, "obstacle_yaw"),
-    }
+    per_robot = dict(
+        x=x, y=y, yaw=yaw, v=v, omega=omega, cmd_v=cmd_v, cmd_omega=cmd_omega,
+        force_x=force_x, force_y=force_y, clearance=clearance,
+    )  # fmt: skip
+    per_obstacle = dict(obstacle_x=obstacle_x, obstacle_y=obstacle_y, obstacle_yaw=obstacle_yaw)
+    msg: Message = {"timestamp": stamp(t_ns), "robots": [str(r) for r in robots]}
+    msg.update(_columns(per_robot, n))
+    msg["mode"] = modes
+    msg["obstacles"] = [str(o) for o in obstacles]
+    msg.update(_columns(per_obstacle, k))
+    return msg
+
+
+def _columns(columns: Mapping[str, Any], n: int) -> dict[str, list[float | None]]:
+    """Equal-length float columns as JSON lists (non-finite values as null), converted in
+    one numpy call rather than one per column: this runs every control tick."""
+    try:
+        arr = np.array(list(columns.values()), dtype=float).reshape(len(columns), -1)
+    except ValueError:
+        arr = np.empty((0, 0))
+    if arr.shape != (len(columns), n):
+        return {name: _floats(values, n, name) for name, values in columns.items()}
+    rows = arr.tolist()
+    if not np.isfinite(arr).all():
+        rows = [[v if math.isfinite(v) else None for v in row] for row in rows]
+    return dict(zip(columns, rows, strict=True))
 
 
 def event(
