@@ -235,14 +235,19 @@ def run_episode(
                 due = [a for a in agents if a.active and tick % scan_every[a.id] == 0]
                 if due:
                     got = sim.scan(
-                        [a.id for a in due], [a.spec for a in due], [a.pose for a in due]
-                    )
+                        [a.id for a in due], [a.spec for a in due], [a.pose for a in due],
+                        num_threads=0,
+                    )  # fmt: skip
                     for a, scan in zip(due, got, strict=True):
                         labels = cluster_points(
                             scan.points, scan.beam_index, a.spec.lidar.beams, CLUSTER_GAP
                         )
                         scans[a.id] = (scan.points, labels)
+                    c_scan = time.perf_counter()
+                    for a, scan in zip(due, got, strict=True):
                         log.scan(t, a, scan)
+                    stages.logging += time.perf_counter() - c_scan
+                    c0 += time.perf_counter() - c_scan  # the scans' logging is not sensing
                 c1 = time.perf_counter()
                 stages.sensing += c1 - c0
                 fresh = {a.id for a in due}

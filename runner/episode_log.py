@@ -22,6 +22,10 @@ from runner.recorder import Recorder
 from worlds.scenario import PlannerChoice, Pose2D
 from worlds.world import World
 
+#: The Foxglove view (/tf and each robot's pose) is written at up to this rate (Hz): smooth
+#: to watch, and half the messages of a 20 Hz control loop; /aisle/state keeps every tick.
+VIEW_RATE_HZ = 10.0
+
 
 def ns(t: float) -> int:
     """Simulation seconds as integer nanoseconds (the log's time)."""
@@ -49,6 +53,7 @@ class EpisodeLog:
         self._rec: Recorder | None = None
         #: Ticks logged so far (counted without a file too).
         self.ticks = 0
+        self._view_every = max(1, round(1.0 / (dt * VIEW_RATE_HZ)))
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
@@ -153,12 +158,13 @@ class EpisodeLog:
             obstacle_yaw=[p.yaw for p in movers.values()],
         )
         rec.write(ls.STATE, t_ns, state)
-        frames = {a.id: (a.pose.x, a.pose.y, a.pose.yaw) for a in agents}
-        frames.update({name: (p.x, p.y, p.yaw) for name, p in movers.items()})
-        rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
-        for a in agents:
-            pose = ls.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
-            rec.write(ls.pose_topic(a.id), t_ns, pose)
+        if (self.ticks - 1) % self._view_every == 0:
+            frames = {a.id: (a.pose.x, a.pose.y, a.pose.yaw) for a in agents}
+            frames.update({name: (p.x, p.y, p.yaw) for name, p in movers.items()})
+            rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+            for a in agents:
+                pose = ls.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
+                rec.write(ls.pose_topic(a.id), t_ns, pose)
         for a in agents:
             if a.new_path and a.path is not None:
                 rec.write(ls.path_topic(a.id), t_ns, ls.poses_in_frame(t_ns, a.path))

@@ -70,7 +70,8 @@ def test_every_topic_reads_back_with_the_mcap_reader_and_decodes(small_run):
     assert schemas[ls.scan_topic("r1")] == "foxglove.LaserScan"
     assert schemas[ls.EVENTS_LOG] == "foxglove.Log"
     ticks = result.ticks + 1  # the first state is at t = 0
-    assert counts[ls.STATE] == ticks and counts[ls.TF] == ticks
+    assert counts[ls.STATE] == ticks
+    assert counts[ls.TF] == counts[ls.pose_topic("r1")] == (ticks + 1) // 2  # the 10 Hz view
     assert counts[ls.SUMMARY] == 1 and counts[ls.SCENE] == 1
     assert counts[ls.EVENTS] == counts[ls.EVENTS_LOG] > 0
     assert sum(counts.values()) == result.messages
