@@ -6,6 +6,7 @@ import bisect
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 
@@ -47,12 +48,23 @@ class PathTracker:
         """Arc length (m) of the point on the path nearest the robot, as last tracked."""
         return self._progress
 
-    def points_ahead(self, distance: float, count: int) -> np.ndarray:
-        """``count`` points evenly along the path from the tracked progress to ``distance``
-        metres past it (clipped at the path's end), ``(count, 2)``."""
-        s = np.linspace(self._progress, min(self._progress + distance, self.length), count)
-        p = self.path
-        return np.stack([np.interp(s, self._s, p[:, 0]), np.interp(s, self._s, p[:, 1])], axis=1)
+    def section_ahead(self, distance: float) -> np.ndarray:
+        """The path from the tracked progress to ``distance`` metres past it (clipped at
+        its end), as a polyline ``(K, 2)``: the exact vertices in between, ends interpolated."""
+        s0 = self._progress
+        s1 = min(s0 + distance, self.length)
+        inner = [
+            self._points[k] for k in range(len(self._arc)) if s0 < self._arc[k] < s1
+        ]
+        return np.array([self._at(s0), *inner, self._at(s1)], dtype=float)
+
+    def clearance_ahead(self, points: np.ndarray, distance: float) -> float:
+        """Smallest distance from any of ``points`` (N, 2) to the path within ``distance``
+        metres ahead (inf without points): is something sensed lying on the way?"""
+        if len(points) == 0 or len(self._points) == 1:
+            return math.inf
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        return float(_polyline_clearance(self.section_ahead(distance), pts))
 
     def target(self, xy: tuple[float, float] | np.ndarray) -> tuple[float, float]:
         """Update progress from the robot's position and return the lookahead point.
@@ -87,3 +99,23 @@ class PathTracker:
         t = 0.0 if seg <= 0 else min(max((arc - s[k]) / seg, 0.0), 1.0)
         (ax, ay), (bx, by) = p[k], p[k + 1]
         return (ax + t * (bx - ax), ay + t * (by - ay))
+
+
+@numba.njit(cache=True)
+def _polyline_clearance(line: np.ndarray, points: np.ndarray) -> float:
+    """Smallest distance from any point to any segment of the polyline (compiled: every robot
+    asks this every scan)."""
+    best = np.inf
+    for i in range(points.shape[0]):
+        px, py = points[i, 0], points[i, 1]
+        for k in range(line.shape[0] - 1):
+            ax, ay = line[k, 0], line[k, 1]
+            dx, dy = line[k + 1, 0] - ax, line[k + 1, 1] - ay
+            length2 = dx * dx + dy * dy
+            t = 0.0 if length2 <= 1e-18 else ((px - ax) * dx + (py - ay) * dy) / length2
+            t = min(max(t, 0.0), 1.0)
+            ex, ey = ax + t * dx - px, ay + t * dy - py
+            d = math.sqrt(ex * ex + ey * ey)
+            if d < best:
+                best = d
+    return best

@@ -13,6 +13,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from robots.spec import LidarSpec
@@ -208,14 +209,30 @@ def cluster_points(
     if np.any(beams < 0) or np.any(beams >= n_beams):
         raise ValueError(f"beam indices must be in [0, {n_beams})")
     order = np.argsort(beams, kind="stable")
-    b = beams[order]
-    p = pts[order]
-    near = np.hypot(*(p[1:] - p[:-1]).T) < gap
-    joined = (b[1:] - b[:-1] <= 1) & near
-    sorted_labels = np.concatenate([[0], np.cumsum(~joined)])
-    last = sorted_labels[-1]
-    if last > 0 and (b[0] - b[-1]) % n_beams <= 1 and math.dist(p[0], p[-1]) < gap:
-        sorted_labels[sorted_labels == last] = 0
+    sorted_labels = _cluster_sorted(
+        np.ascontiguousarray(pts[order]), np.ascontiguousarray(beams[order], dtype=np.int64),
+        int(n_beams), float(gap),
+    )  # fmt: skip
     labels = np.empty(len(pts), dtype=np.int64)
     labels[order] = sorted_labels
+    return labels
+
+
+@numba.njit(cache=True)
+def _cluster_sorted(p: np.ndarray, b: np.ndarray, n_beams: int, gap: float) -> np.ndarray:
+    """Labels of points sorted by beam (compiled: every robot clusters every scan)."""
+    n = p.shape[0]
+    labels = np.zeros(n, dtype=np.int64)
+    g2 = gap * gap
+    for i in range(1, n):
+        dx, dy = p[i, 0] - p[i - 1, 0], p[i, 1] - p[i - 1, 1]
+        joined = b[i] - b[i - 1] <= 1 and dx * dx + dy * dy < g2
+        labels[i] = labels[i - 1] if joined else labels[i - 1] + 1
+    last = labels[n - 1]
+    if last > 0 and (b[0] - b[n - 1]) % n_beams <= 1:
+        dx, dy = p[0, 0] - p[n - 1, 0], p[0, 1] - p[n - 1, 1]
+        if dx * dx + dy * dy < g2:
+            for i in range(n):
+                if labels[i] == last:
+                    labels[i] = 0
     return labels

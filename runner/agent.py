@@ -180,13 +180,10 @@ class RobotAgent:
 
     def _blocked(self, points: np.ndarray) -> bool:
         """True when sensed points lie on the path within :data:`BLOCK_LOOKAHEAD` ahead."""
-        if self.tracker is None or len(points) == 0:
+        if self.tracker is None:
             return False
-        samples = self.tracker.points_ahead(BLOCK_LOOKAHEAD, 21)
-        d = np.hypot(
-            samples[:, None, 0] - points[None, :, 0], samples[:, None, 1] - points[None, :, 1]
-        )
-        return bool((d < self.spec.radius + BLOCK_CLEARANCE).any())
+        gap = self.tracker.clearance_ahead(points, BLOCK_LOOKAHEAD)
+        return gap < self.spec.radius + BLOCK_CLEARANCE
 
     def _recover(self, t: float, reason: str, points: np.ndarray) -> None:
         """Replan round what the robot senses; after too many tries on one task, stuck."""

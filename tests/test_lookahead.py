@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -49,3 +51,22 @@ def test_single_point_and_bad_input():
         PathTracker(np.zeros((3, 3)))
     with pytest.raises(ValueError, match="lookahead"):
         PathTracker(L_PATH, lookahead=0.0)
+
+
+@given(
+    st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=2, max_size=6),
+    st.lists(st.tuples(st.floats(-6, 6), st.floats(-6, 6)), min_size=1, max_size=8),
+    st.floats(0.1, 8.0),
+    st.floats(0.0, 1.0),
+)
+def test_clearance_ahead_is_the_distance_to_the_path_section_ahead(path, points, reach, where):
+    tracker = PathTracker(np.array(path), 1.0)
+    tracker.target(np.array(path[0]) * (1 - where) + np.array(path[-1]) * where)
+    pts = np.array(points)
+    s = np.linspace(tracker.progress, min(tracker.progress + reach, tracker.length), 4001)
+    arc = tracker._s
+    xs, ys = np.interp(s, arc, tracker.path[:, 0]), np.interp(s, arc, tracker.path[:, 1])
+    brute = np.hypot(xs[:, None] - pts[None, :, 0], ys[:, None] - pts[None, :, 1]).min()
+    step = max(tracker.length, 1e-9) / 4000
+    assert tracker.clearance_ahead(pts, reach) == pytest.approx(brute, abs=step + 1e-9)
+    assert tracker.clearance_ahead(np.empty((0, 2)), reach) == math.inf
