@@ -82,3 +82,9 @@ def shortcut(grid: OccupancyGrid, cells: np.ndarray) -> np.ndarray:
         return cells.copy()
     keep = _shortcut_indices(grid.occupied.view(np.uint8), cells)
     return cells[keep]
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the shortcut kernels outside any timed region."""
+    grid = OccupancyGrid(np.zeros((3, 3), dtype=bool))
+    shortcut(grid, np.array([[0, 0], [1, 1], [2, 2]]))

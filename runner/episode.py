@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from planners import grid_search, smoothing
 from planners.episode_metrics import (
     FleetMetrics,
     RobotMetrics,
@@ -25,7 +26,6 @@ from planners.episode_metrics import (
     robot_metrics,
     run_samples,
 )
-from planners.grid_search import warm_up
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import STOP
 from planners.traffic import RightOfWay, TrafficParams
@@ -199,7 +199,8 @@ def run_episode(
     deadlock_pairs: set[tuple[str, str]] = set()
     deadlocks = 0
     history: dict[str, list[tuple[float, float, float, str]]] = {a.id: [] for a in agents}
-    warm_up()
+    grid_search.warm_up()
+    smoothing.warm_up()
     for first in {(a.planner_name, a.spec.name): a for a in agents}.values():
         warm_up_local_planner(first.planner_name, first.limits, first.spec.radius)
     tick = 0
