@@ -41,7 +41,7 @@ from worlds.scenario import (
 )
 from worlds.shapes import obstacle_mesh
 
-SCHEMA_VERSION = "1"
+SCHEMA_VERSION = "2"
 """Version of this log layout, stored in the ``aisle`` metadata record; readers check it."""
 
 WORLD_FRAME = "world"
