@@ -498,8 +498,8 @@ class Sim:
         for lo in range(0, n, RAY_BATCH):
             hi = min(lo + RAY_BATCH, n)
             results = pb.rayTestBatch(
-                rays.starts[lo:hi].tolist(),
-                rays.ends[lo:hi].tolist(),
+                rays.starts[lo:hi],  # numpy rows: faster than building lists of them
+                rays.ends[lo:hi],
                 numThreads=num_threads,
                 physicsClientId=c,
             )
