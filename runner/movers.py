@@ -18,8 +18,9 @@ from worlds.scenario import BoxShape, MovingObstacle, Pose2D
 
 #: A mover waits while a robot's surface is this close (m) in front of it ...
 GIVE_WAY_GAP = 0.5
-#: ... within this half-angle (rad) of its heading.
-GIVE_WAY_CONE = math.radians(60.0)
+#: ... anywhere in the half-plane ahead of it (a robot coming in from the side counts: with
+#: a 60 degree cone a person walked into a robot crossing its way on warehouse_large).
+GIVE_WAY_CONE = math.radians(90.0)
 
 
 def mover_radius(ob: MovingObstacle) -> float:
