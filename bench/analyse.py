@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from timing import environment, progress
+from timing import environment, progress, save_json
 
 from planners.episode_metrics import fleet_metrics, robot_metrics
 from runner import log_schema as ls
@@ -291,9 +291,8 @@ def main() -> None:
     ]
     print(f"{args.robots} robots, 20 Hz; analyse = load + figures + table in a fresh process")
     print(render_table(head, rows, left=0))
-    if args.json:
-        env = environment(["numpy", "mcap", "orjson"])
-        args.json.write_text(json.dumps({"environment": env, "runs": report}, indent=2))
+    env = environment(["numpy", "mcap", "orjson"])
+    save_json(args.json, {"environment": env, "runs": report})
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 import pyastar2d
-from timing import environment, gc_paused, progress
+from timing import environment, gc_paused, progress, save_json
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner
@@ -662,10 +662,7 @@ def main(argv: list[str] | None = None) -> int:
             report.compile = measure_compile(cache)
             report.memory = measure_memory(MEMORY_SIZE, cache)
     print(render(report))
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(asdict(report), indent=2) + "\n")
-        progress(f"wrote {args.json}")
+    save_json(args.json, asdict(report))
     return 0
 
 

@@ -10,7 +10,6 @@ robot, each against its peers, with ratios ours / peer, and checks that the answ
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 import sys
@@ -23,7 +22,7 @@ from typing import Any
 import fcl
 import numpy as np
 import pybullet as pb
-from timing import environment, gc_paused, progress
+from timing import environment, gc_paused, progress, save_json
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
@@ -462,10 +461,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--repeats, --robots and --shelves must be >= 1")
     report = run(args)
     print(render(report))
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(asdict(report), indent=2) + "\n")
-        progress(f"wrote {args.json}")
+    save_json(args.json, asdict(report))
     return 0
 
 

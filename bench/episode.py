@@ -11,14 +11,13 @@ and ratio and never fails on timing.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from timing import environment, gc_paused, progress
+from timing import environment, gc_paused, progress, save_json
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -157,13 +156,8 @@ def main(argv: list[str] | None = None) -> int:
             measure("warehouse_large", args.large_time, Path(tmp)),
         ]
     print(report(rows))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        doc = {
-            "environment": environment(["pybullet", "python-fcl", "mcap", "numpy"]),
-            "rows": [asdict(r) for r in rows],
-        }
-        args.json.write_text(json.dumps(doc, indent=2))
+    env = environment(["pybullet", "python-fcl", "mcap", "numpy"])
+    save_json(args.json, {"environment": env, "rows": [asdict(r) for r in rows]})
     return 0
 
 

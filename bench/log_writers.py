@@ -33,7 +33,7 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
-from timing import environment, gc_paused, progress
+from timing import environment, gc_paused, progress, save_json
 
 from runner import log_schema as ls
 from runner.log_reader import open_log
@@ -744,10 +744,7 @@ def main(argv: list[str] | None = None) -> int:
             measure_kill(report, args.robots, tmp)
         measure_checks(report, values, tmp)
     print_report(report)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(asdict(report), indent=2) + "\n")
-        progress(f"wrote {args.json}")
+    save_json(args.json, asdict(report))
     return 0
 
 

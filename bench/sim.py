@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import statistics
 import sys
@@ -22,7 +21,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from timing import environment, gc_paused, progress
+from timing import environment, gc_paused, progress, save_json
 
 from robots.kinematics import Command
 from robots.spec import SPECS, LidarSpec
@@ -246,13 +245,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--repeats and --steps must be >= 1")
     report = run(args)
     print(render(report))
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        data = asdict(report)
-        for row, raw in zip(report.rows, data["rows"], strict=True):
-            raw["us_per_ray"] = row.us_per_ray
-        args.json.write_text(json.dumps(data, indent=2) + "\n")
-        progress(f"wrote {args.json}")
+    data = asdict(report)
+    for row, raw in zip(report.rows, data["rows"], strict=True):
+        raw["us_per_ray"] = row.us_per_ray
+    save_json(args.json, data)
     return 0
 
 

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import gc
+import json
 import os
 import platform
 import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from importlib import metadata
+from pathlib import Path
 
 
 def progress(message: str) -> None:
@@ -40,3 +42,12 @@ def environment(packages: Sequence[str]) -> dict[str, str]:
     info.update({name: metadata.version(name) for name in packages})
     info.update({"cpu": cpu, "cpus": str(os.cpu_count())})
     return info
+
+
+def save_json(path: Path | None, document: object) -> None:
+    """Write a benchmark's figures as JSON when ``--json`` asked for it (folders are made)."""
+    if path is None:
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(document, indent=2) + "\n")
+    progress(f"wrote {path}")
