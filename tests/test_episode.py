@@ -264,3 +264,12 @@ def test_on_done_must_be_stay_or_leave(tmp_path, capsys):
     assert main(["run", str(scenario)]) == 2
     err = capsys.readouterr().err
     assert "episode.on_done" in err and "vanish" in err
+
+
+@pytest.mark.slow
+def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision():
+    """About three minutes: the whole of warehouse_large (run with ``pytest -m slow``)."""
+    result = _episode("warehouse_large", None)
+    assert result.fleet.collisions == 0
+    assert result.fleet.arrived >= 48
+    assert result.fleet.deadlocks == 0
