@@ -154,13 +154,18 @@ class RobotAgent:
             return
         self._plan(t, "start")
 
-    def _plan(self, t: float, reason: str, sensed: np.ndarray | None = None) -> bool:
-        """Plan from here to the current task and hand the path to the local planner."""
+    def _plan(
+        self, t: float, reason: str, sensed: np.ndarray | None = None, all_sensed: bool = False
+    ) -> bool:
+        """Plan from here to the current task and hand the path to the local planner. The
+        sensed points the map does not explain are stamped in; with ``all_sensed`` every
+        sensed point is, so a tight gap the robot could not get through is closed too."""
         goal = self.goal
         assert goal is not None
+        unmapped = sensed if sensed is None or all_sensed else self._unmapped(sensed)
         route: Route = plan_route(
             self.world, self.global_planner, self.spec.radius, (self.pose.x, self.pose.y), goal,
-            sensed, **self.global_params,
+            unmapped, **self.global_params,
         )  # fmt: skip
         self.timings.append(("global", route.wall_s))
         self._last_replan = t
@@ -182,16 +187,24 @@ class RobotAgent:
         """True when sensed points lie on the path within :data:`BLOCK_LOOKAHEAD` ahead."""
         if self.tracker is None:
             return False
-        gap = self.tracker.clearance_ahead(points, BLOCK_LOOKAHEAD)
+        gap = self.tracker.clearance_ahead(self._unmapped(points), BLOCK_LOOKAHEAD)
         return gap < self.spec.radius + BLOCK_CLEARANCE
 
+    def _unmapped(self, points: np.ndarray) -> np.ndarray:
+        """The sensed points the map does not explain: only these can block a path planned
+        on the map, and only these are stamped into the grid when the robot replans."""
+        if len(points) == 0:
+            return points
+        return points[~self.world.on_the_map(points)]
+
     def _recover(self, t: float, reason: str, points: np.ndarray) -> None:
-        """Replan round what the robot senses; after too many tries on one task, stuck."""
+        """Replan round everything the robot senses (so the gap it stalled in is closed);
+        after too many tries on one task, stuck."""
         self._recoveries += 1
         if self._recoveries > MAX_RECOVERIES:
             self.end("stuck", t)
             return
-        self._plan(t, reason, points)
+        self._plan(t, reason, points, all_sensed=True)
 
     def _check_stall(self, t: float) -> bool:
         """Track displacement over :data:`STALL_WINDOW`; True when the robot has stalled."""

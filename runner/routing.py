@@ -21,8 +21,11 @@ from planners.types import PlanStatus
 from worlds.grid import OccupancyGrid
 from worlds.world import World
 
-#: Extra inflation (m) over the robot's radius, so paths keep off the tightest gaps.
-PATH_MARGIN = 0.15
+#: Extra inflation (m) over the robot's radius, so paths keep off the tightest gaps; when
+#: no path keeps this margin, the next smaller one is tried (a wider gap beats a shorter
+#: squeeze the local planner may not get through). Below 0.1 m, the reach of the local
+#: planner's bumper, a gap is as tight as none, so the last resort is the radius alone.
+PATH_MARGINS = (0.15, 0.1, 0.0)
 #: How far (m) a blocked start cell may be moved to the nearest free one.
 START_SEARCH = 1.0
 
@@ -90,12 +93,12 @@ def plan_route(
     sensed: np.ndarray | None = None,
     **params: object,
 ) -> Route:
-    """Plan from ``start`` to ``goal`` on the grid inflated by ``radius + PATH_MARGIN`` (then
-    by ``radius`` alone if that fails), with ``sensed`` points stamped in as obstacles."""
+    """Plan from ``start`` to ``goal`` on the grid inflated by ``radius`` plus the largest of
+    :data:`PATH_MARGINS` that leaves a way, with ``sensed`` points stamped in as obstacles."""
     search = make_planner(planner, **params)
     wall = 0.0
     status, expansions = PlanStatus.NO_PATH, 0
-    for inflate in (radius + PATH_MARGIN, radius):
+    for inflate in (radius + margin for margin in PATH_MARGINS):
         grid = world.inflated_grid(inflate)
         if sensed is not None and len(sensed):
             grid = stamp_points(grid, sensed, inflate)

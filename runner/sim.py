@@ -57,6 +57,10 @@ DriveMode = Literal["kinematic", "wheels"]
 #: Names of the two bodies every simulation has, beside robots and moving obstacles.
 STATIC = "static"
 FLOOR = "floor"
+FENCE = "floor_edge"
+#: The low wall along the floor's edge: thickness and height (m).
+FENCE_THICKNESS = 0.05
+FENCE_HEIGHT = 0.5
 #: Rays start this far (m) outside the scanning robot's radius, so they never hit it.
 RAY_START_GAP = 0.02
 #: Most rays PyBullet casts in one batch: one fewer than its stated limit, as a batch of
@@ -75,6 +79,7 @@ _SCENERY_GROUP, _SCENERY_MASK = 2, 1
 _STATIC_RGBA = (0.62, 0.58, 0.52, 1.0)
 _MOVING_RGBA = (0.9, 0.5, 0.1, 1.0)
 _FLOOR_RGBA = (0.85, 0.85, 0.85, 1.0)
+_FENCE_RGBA = (0.95, 0.8, 0.1, 1.0)
 _FLOOR_FRICTION = 1.0
 _WHEELS_DAMPING = 0.04  # PyBullet's default
 
@@ -145,6 +150,7 @@ class Sim:
         physics_dt: float = 1.0 / 240.0,
         drive: DriveMode = "kinematic",
         contacts: bool = True,
+        fence: bool = True,
     ) -> None:
         """Connect, set the step and gravity, and load the floor and the static mesh.
 
@@ -177,6 +183,8 @@ class Sim:
         pb.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, physicsClientId=client)
         pb.setGravity(0.0, 0.0, -GRAVITY if drive == "wheels" else 0.0, physicsClientId=client)
         self._floor = self._add_floor()
+        if fence:
+            self._add_fence()
         if world.static_mesh is not None:
             self._add_static()
         if gui:
@@ -247,6 +255,33 @@ class Sim:
         pb.changeDynamics(body, -1, lateralFriction=_FLOOR_FRICTION, physicsClientId=c)
         _set_groups(c, body, (-1,), _SCENERY_GROUP, _SCENERY_MASK)
         return self._register(FLOOR, body)
+
+    def _add_fence(self) -> int:
+        """The floor's edge as a low wall just outside it, one static body of four boxes:
+        the floor ends there, so lidars see it (as the 2-D lidar model's edge segments do)
+        and wheeled robots stop at it."""
+        c = self._client
+        w, h = self.world.scenario.floor.size
+        t, z = FENCE_THICKNESS, FENCE_HEIGHT
+        boxes = [
+            ((w / 2 + t, t / 2, z / 2), (w / 2, -t / 2, z / 2)),
+            ((w / 2 + t, t / 2, z / 2), (w / 2, h + t / 2, z / 2)),
+            ((t / 2, h / 2 + t, z / 2), (-t / 2, h / 2, z / 2)),
+            ((t / 2, h / 2 + t, z / 2), (w + t / 2, h / 2, z / 2)),
+        ]
+        halves = [half for half, _ in boxes]
+        centres = [centre for _, centre in boxes]
+        shape = pb.createCollisionShapeArray(
+            [pb.GEOM_BOX] * 4, halfExtents=halves, collisionFramePositions=centres,
+            physicsClientId=c,
+        )  # fmt: skip
+        visual = pb.createVisualShapeArray(
+            [pb.GEOM_BOX] * 4, halfExtents=halves, visualFramePositions=centres,
+            rgbaColors=[_FENCE_RGBA] * 4, physicsClientId=c,
+        )  # fmt: skip
+        body = pb.createMultiBody(0.0, shape, visual, physicsClientId=c)
+        _set_groups(c, body, (-1,), _SCENERY_GROUP, _SCENERY_MASK)
+        return self._register(FENCE, body)
 
     def _add_static(self) -> int:
         """The world's merged static mesh as one massless concave triangle-mesh body."""

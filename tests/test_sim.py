@@ -11,12 +11,21 @@ import pytest
 from box_helpers import distance
 
 from robots.kinematics import Command
-from robots.lidar import LidarModel, Scan
+from robots.lidar import Scan
 from robots.spec import SPECS, LidarSpec, RobotSpec
 from robots.urdf_paths import RobotModelError
 from runner import scenarios
 from runner.local_run import lidar_for
-from runner.sim import FLOOR, RAY_BATCH, RAY_START_GAP, STATIC, Sim, SimError
+from runner.sim import (
+    FENCE,
+    FENCE_THICKNESS,
+    FLOOR,
+    RAY_BATCH,
+    RAY_START_GAP,
+    STATIC,
+    Sim,
+    SimError,
+)
 from worlds.errors import AisleError
 from worlds.routes import route_pose
 from worlds.scenario import (
@@ -56,8 +65,8 @@ def small() -> World:
 
 @pytest.fixture
 def empty() -> Iterator[Sim]:
-    """A kinematic simulation of an empty 20 m x 20 m floor."""
-    with Sim(_world()) as sim:
+    """A kinematic simulation of an empty 20 m x 20 m floor with no edge: nothing to see."""
+    with Sim(_world(), fence=False) as sim:
         yield sim
 
 
@@ -67,7 +76,8 @@ def _free_poses(world: World, radius: float, count: int, seed: int) -> list[Pose
     w, h = world.scenario.floor.size
     poses: list[Pose2D] = []
     while len(poses) < count:
-        x, y = rng.uniform(radius, w - radius), rng.uniform(radius, h - radius)
+        m = radius + 0.05  # as clear of the floor's edge as of obstacles
+        x, y = rng.uniform(m, w - m), rng.uniform(m, h - m)
         if world.collision.nearest_static(radius, 0.5, (x, y)).distance > 0.05:
             poses.append(Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi))))
     return poses
@@ -116,7 +126,7 @@ def test_lidar_agrees_on_turned_boxes_and_polygons() -> None:
         StaticObstacle("turned", BoxShape((3.0, 0.6, 1.5)), Pose2D(6.0, 10.0, 0.7)),
         StaticObstacle("ell", PolygonShape(ELL, 1.0), Pose2D(12.0, 6.0, -0.4)),
     )
-    model = LidarModel.from_obstacles(world.scenario.obstacles)  # no walls, so no floor edges
+    model = lidar_for(world)  # the obstacles and the floor edges, as the fence
     spec = dataclasses.replace(DIFFBOT, lidar=LidarSpec(180, 12.0))
     seen = 0
     with Sim(world) as sim:
@@ -349,6 +359,18 @@ def test_overlapping_robots_report_a_contact_pair(small: World, drive: str) -> N
         assert sim.contact_pairs() == []
 
 
+def test_the_floor_edge_is_a_wall_the_lidar_sees() -> None:
+    with Sim(_world(size=(5.5, 4.0))) as sim:
+        sim.add_robot("r", DIFFBOT, Pose2D(1.0, 2.0, math.pi))
+        west = sim.scan(["r"], [DIFFBOT], [Pose2D(1.0, 2.0, math.pi)])[0]
+        assert west.ranges[0] == pytest.approx(1.0, abs=1e-6)  # the fence's inner face at x = 0
+        assert np.isfinite(west.ranges).all()  # walled in on every side
+    with Sim(_world(size=(5.5, 4.0)), fence=False) as sim:
+        sim.add_robot("r", DIFFBOT, Pose2D(1.0, 2.0, math.pi))
+        assert np.isinf(sim.scan(["r"], [DIFFBOT], [Pose2D(1.0, 2.0, math.pi)])[0].ranges).all()
+    assert FENCE_THICKNESS > 0
+
+
 def test_without_contacts_robots_touch_nothing_but_rays_still_see_them(small: World) -> None:
     with Sim(small, contacts=False) as sim:
         sim.add_robot("a", DIFFBOT, Pose2D(0.4, 3.0))  # into the west wall
@@ -386,8 +408,8 @@ def test_body_ids_name_every_body(small: World) -> None:
         moving = sim.add_moving(PERSON, Pose2D(12.0, 3.5))
         ids = sim.body_ids
         assert ids["r"] == robot and ids["person"] == moving
-        assert set(ids) == {"r", "person", STATIC, FLOOR}
-        assert len(set(ids.values())) == 4
+        assert set(ids) == {"r", "person", STATIC, FLOOR, FENCE}
+        assert len(set(ids.values())) == 5
         with pytest.raises(TypeError):
             ids["r"] = 7  # type: ignore[index]
     with Sim(_world()) as bare:

@@ -11,6 +11,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
 import trimesh
 
 from worlds.collision import CollisionScene
@@ -34,13 +35,45 @@ class World:
     )
 
     def inflated_grid(self, radius: float) -> OccupancyGrid:
-        """The grid inflated by a robot radius (metres), built once per radius."""
+        """The grid inflated by a robot radius (metres), built once per radius. The floor's
+        edge is a wall too: cells whose centre is closer than ``radius`` to it are blocked."""
         key = float(radius)
         grid = self._inflated.get(key)
         if grid is None:
             grid = self.grid.inflated(key)
+            w, h = self.scenario.floor.size
+            ix = np.arange(grid.width)
+            iy = np.arange(grid.height)
+            cx = (ix + 0.5) * grid.resolution + grid.origin[0]
+            cy = (iy + 0.5) * grid.resolution + grid.origin[1]
+            near_x = (cx < key) | (cx > w - key)
+            near_y = (cy < key) | (cy > h - key)
+            edge = near_y[:, None] | near_x[None, :]
+            if edge.any():
+                grid = OccupancyGrid(grid.occupied | edge, grid.resolution, grid.origin, grid.name)
             self._inflated[key] = grid
         return grid
+
+    def on_the_map(self, points: np.ndarray) -> np.ndarray:
+        """(N,) True for sensed points the map already explains: on a static obstacle (its
+        grid cell or a neighbour is blocked) or at the floor's edge. The rest are things the
+        map does not know, such as people, forklifts and other robots."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        grid = self.grid
+        cells = grid.world_to_cell(pts)
+        w, h = grid.width, grid.height
+        x, y = cells[:, 0], cells[:, 1]
+        known = (x <= 0) | (x >= w - 1) | (y <= 0) | (y >= h - 1)
+        inside = ~known
+        if inside.any():
+            cx, cy = cells[inside, 0], cells[inside, 1]
+            occ = grid.occupied
+            near = np.zeros(int(inside.sum()), dtype=bool)
+            for dy in (-1, 0, 1):
+                for dx in (-1, 0, 1):
+                    near |= occ[cy + dy, cx + dx]
+            known[inside] = near
+        return known
 
     def free_area_m2(self) -> float:
         """Floor area in square metres of the cells no obstacle touches."""
