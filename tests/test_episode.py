@@ -18,7 +18,7 @@ from runner import log_schema as ls
 from runner.cli import main
 from runner.episode import EpisodeOptions, EpisodeResult, _agents, run_episode
 from runner.log_reader import open_log
-from runner.scenarios import load, resolve
+from runner.scenarios import load, resolve, shipped_scenarios
 
 HEAD_ON = """
 name: head_on
@@ -273,3 +273,13 @@ def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision():
     assert result.fleet.collisions == 0
     assert result.fleet.arrived >= 48
     assert result.fleet.deadlocks == 0
+
+
+QUICK = sorted(p.stem for p in shipped_scenarios() if p.stem != "warehouse_large")
+
+
+@pytest.mark.parametrize("name", QUICK)
+def test_every_shipped_scenario_runs_to_the_end_without_collision(name):
+    result = _episode(name, None)
+    assert [r.outcome for r in result.robots] == ["reached"] * len(result.robots)
+    assert result.fleet.collisions == 0
