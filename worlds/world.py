@@ -33,6 +33,7 @@ class World:
     _inflated: dict[float, OccupancyGrid] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
+    _mapped: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
 
     def inflated_grid(self, radius: float) -> OccupancyGrid:
         """The grid inflated by a robot radius (metres), built once per radius. The floor's
@@ -59,21 +60,26 @@ class World:
         grid cell or a neighbour is blocked) or at the floor's edge. The rest are things the
         map does not know, such as people, forklifts and other robots."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        grid = self.grid
-        cells = grid.world_to_cell(pts)
-        w, h = grid.width, grid.height
-        x, y = cells[:, 0], cells[:, 1]
-        known = (x <= 0) | (x >= w - 1) | (y <= 0) | (y >= h - 1)
-        inside = ~known
-        if inside.any():
-            cx, cy = cells[inside, 0], cells[inside, 1]
-            occ = grid.occupied
-            near = np.zeros(int(inside.sum()), dtype=bool)
-            for dy in (-1, 0, 1):
-                for dx in (-1, 0, 1):
-                    near |= occ[cy + dy, cx + dx]
-            known[inside] = near
-        return known
+        mapped = self._mapped_cells()
+        cells = self.grid.world_to_cell(pts)
+        x = np.clip(cells[:, 0], 0, mapped.shape[1] - 1)
+        y = np.clip(cells[:, 1], 0, mapped.shape[0] - 1)
+        return mapped[y, x]
+
+    def _mapped_cells(self) -> np.ndarray:
+        """Blocked cells grown by one cell, with the grid's outer ring: where a sensed point
+        lies on known geometry (built once)."""
+        if self._mapped is None:
+            occ = self.grid.occupied
+            grown = occ.copy()
+            grown[1:, :] |= occ[:-1, :]
+            grown[:-1, :] |= occ[1:, :]
+            grown[:, 1:] |= grown[:, :-1].copy()
+            grown[:, :-1] |= grown[:, 1:].copy()
+            grown[[0, -1], :] = True
+            grown[:, [0, -1]] = True
+            self._mapped = grown
+        return self._mapped
 
     def free_area_m2(self) -> float:
         """Floor area in square metres of the cells no obstacle touches."""
