@@ -232,49 +232,12 @@ def run_episode(
         try:
             t = 0.0
             while any(a.active for a in agents) and t < max_time - 1e-9:
-                c0 = time.perf_counter()
-                due = [a for a in agents if a.active and tick % scan_every[a.id] == 0]
-                if due:
-                    got = sim.scan(
-                        [a.id for a in due], [a.spec for a in due], [a.pose for a in due],
-                        num_threads=0,
-                    )  # fmt: skip
-                    for a, scan in zip(due, got, strict=True):
-                        labels = cluster_points(
-                            scan.points, scan.beam_index, a.spec.lidar.beams, CLUSTER_GAP
-                        )
-                        scans[a.id] = (scan.points, labels)
-                    c_scan = time.perf_counter()
-                    for a, scan in zip(due, got, strict=True):
-                        log.scan(t, a, scan)
-                    stages.logging += time.perf_counter() - c_scan
-                    c0 += time.perf_counter() - c_scan  # the scans' logging is not sensing
+                fresh = _sense(sim, log, agents, tick, t, scan_every, scans, stages)
                 c1 = time.perf_counter()
-                stages.sensing += c1 - c0
-                fresh = {a.id for a in due}
-                active = np.array([a.active for a in agents])
                 waits = np.zeros(len(agents), dtype=bool)
                 if options.traffic:
-                    waits = right_of_way.waits(
-                        t, dt, np.array([[a.pose.x, a.pose.y] for a in agents]),
-                        np.array([a.pose.yaw for a in agents]), radii, active,
-                        np.array([a.velocity.v for a in agents]), accels,
-                    )  # fmt: skip
-                for a, hold in zip(agents, waits, strict=True):
-                    if not a.active:
-                        continue
-                    points, labels = scans[a.id]
-                    velocity = a.step(t, points, labels, bounds, a.id in fresh, bool(hold))
-                    if not a.active:
-                        velocity = STOP
-                    a.velocity = velocity
-                    if options.drive == "wheels":
-                        sim.command_wheels(a.id, velocity)
-                    else:
-                        # At rest between ticks: a body stays exactly where the unicycle
-                        # model put it, so lidars see it there and an ended robot stays put.
-                        a.pose = integrate(a.pose, velocity, dt)
-                        sim.set_robot_pose(a.id, a.pose)
+                    waits = _right_of_way(right_of_way, agents, t, dt, radii, accels)
+                _act(sim, agents, t, dt, bounds, scans, fresh, waits, options.drive)
                 c2 = time.perf_counter()
                 stages.planning += c2 - c1
                 sim.step(substeps)
@@ -334,6 +297,79 @@ def run_episode(
         stages=stages,
         messages=log.messages,
     )
+
+
+def _sense(
+    sim: Sim,
+    log: EpisodeLog,
+    agents: list[RobotAgent],
+    tick: int,
+    t: float,
+    scan_every: dict[str, int],
+    scans: dict[str, tuple[np.ndarray, np.ndarray]],
+    stages: StageTimes,
+) -> set[str]:
+    """Scan with every running robot whose lidar is due (one batched ray cast), cluster
+    each sweep into obstacles and log it; the ids of the robots that scanned."""
+    c0 = time.perf_counter()
+    due = [a for a in agents if a.active and tick % scan_every[a.id] == 0]
+    if not due:
+        return set()
+    got = sim.scan([a.id for a in due], [a.spec for a in due], [a.pose for a in due], 0)
+    for a, scan in zip(due, got, strict=True):
+        labels = cluster_points(scan.points, scan.beam_index, a.spec.lidar.beams, CLUSTER_GAP)
+        scans[a.id] = (scan.points, labels)
+    c1 = time.perf_counter()
+    for a, scan in zip(due, got, strict=True):
+        log.scan(t, a, scan)
+    c2 = time.perf_counter()
+    stages.sensing += c1 - c0
+    stages.logging += c2 - c1
+    return {a.id for a in due}
+
+
+def _right_of_way(
+    rule: RightOfWay,
+    agents: list[RobotAgent],
+    t: float,
+    dt: float,
+    radii: np.ndarray,
+    accels: np.ndarray,
+) -> np.ndarray:
+    """Which robots give way this tick (see planners.traffic)."""
+    return rule.waits(
+        t, dt, np.array([[a.pose.x, a.pose.y] for a in agents]),
+        np.array([a.pose.yaw for a in agents]), radii, np.array([a.active for a in agents]),
+        np.array([a.velocity.v for a in agents]), accels,
+    )  # fmt: skip
+
+
+def _act(
+    sim: Sim,
+    agents: list[RobotAgent],
+    t: float,
+    dt: float,
+    bounds: tuple[float, float, float, float],
+    scans: dict[str, tuple[np.ndarray, np.ndarray]],
+    fresh: set[str],
+    waits: np.ndarray,
+    drive: str,
+) -> None:
+    """Every running robot's command from its agent, and the move: the unicycle model
+    integrated and the body posed at rest (kinematic), or the wheel motors set (wheels)."""
+    for a, hold in zip(agents, waits, strict=True):
+        if not a.active:
+            continue
+        points, labels = scans[a.id]
+        velocity = a.step(t, points, labels, bounds, a.id in fresh, bool(hold))
+        a.velocity = velocity if a.active else STOP
+        if drive == "wheels":
+            sim.command_wheels(a.id, a.velocity)
+        else:
+            # At rest between ticks: a body stays exactly where the unicycle model put it,
+            # so lidars see it there and an ended robot stays put.
+            a.pose = integrate(a.pose, a.velocity, dt)
+            sim.set_robot_pose(a.id, a.pose)
 
 
 def _park(sim: Sim, agents: list[RobotAgent], drive: str, on_done: str) -> list[str]:
