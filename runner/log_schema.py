@@ -31,6 +31,17 @@ import trimesh
 
 from planners.episode_metrics import OUTCOMES, FleetMetrics, RobotMetrics
 from planners.local_types import EVENT_KINDS as LOCAL_EVENT_KINDS
+from runner.json_schemas import (
+    LOG_LEVELS,
+    array_schema,
+    foxglove_schemas,
+    maybe_number,
+    numbers,
+    object_schema,
+    strings,
+    time_schema,
+    typed,
+)
 from worlds.errors import AisleError
 from worlds.scenario import (
     BoxShape,
@@ -87,370 +98,6 @@ WARNING_EVENTS = frozenset(
     {"stalled", "annealing_failed", "collision", "stuck", "gave_up", "timeout", "deadlock"}
 )
 TIMING_KINDS: tuple[str, ...] = ("global", "local")
-LOG_LEVELS: dict[str, int] = {
-    "unknown": 0,
-    "debug": 1,
-    "info": 2,
-    "warning": 3,
-    "error": 4,
-    "fatal": 5,
-}
-
-
-# --------------------------------------------------------------------------- JSON Schema parts
-
-
-def _typed(kind: str | list[str], description: str, **extra: Any) -> dict[str, Any]:
-    """A scalar property, as Foxglove's generated schemas write it."""
-    return {"type": kind, "description": description, **extra}
-
-
-def _object(title: str, description: str, properties: dict[str, Any]) -> dict[str, Any]:
-    """An object whose every property is required, like Foxglove's generated schemas."""
-    return {
-        "title": title,
-        "description": description,
-        "type": "object",
-        "properties": properties,
-        "required": list(properties),
-    }
-
-
-def _array(items: dict[str, Any], description: str) -> dict[str, Any]:
-    """An array property."""
-    return {"type": "array", "items": items, "description": description}
-
-
-def _time(description: str) -> dict[str, Any]:
-    """Foxglove's ``time``: seconds and nanoseconds."""
-    return {
-        "type": "object",
-        "title": "time",
-        "properties": {
-            "sec": {"type": "integer", "minimum": 0},
-            "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
-        },
-        "description": description,
-    }
-
-
-def _duration(description: str) -> dict[str, Any]:
-    """Foxglove's ``duration``: signed seconds and nanoseconds."""
-    return {
-        "type": "object",
-        "title": "duration",
-        "properties": {
-            "sec": {"type": "integer"},
-            "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
-        },
-        "description": description,
-    }
-
-
-def _xyz(title: str, description: str, noun: str) -> dict[str, Any]:
-    """A Vector3 or Point3."""
-    return _object(
-        title, description, {a: _typed("number", f"{a} coordinate {noun}") for a in "xyz"}
-    )
-
-
-def _vector3(description: str) -> dict[str, Any]:
-    """``foxglove.Vector3``."""
-    return _xyz("foxglove.Vector3", description, "length")
-
-
-def _point3() -> dict[str, Any]:
-    """``foxglove.Point3``."""
-    return _xyz("foxglove.Point3", "A point representing a position in 3D space", "position")
-
-
-def _quaternion(description: str) -> dict[str, Any]:
-    """``foxglove.Quaternion``."""
-    return _object(
-        "foxglove.Quaternion", description, {a: _typed("number", f"{a} value") for a in "xyzw"}
-    )
-
-
-def _pose(description: str) -> dict[str, Any]:
-    """``foxglove.Pose``."""
-    return _object(
-        "foxglove.Pose",
-        description,
-        {
-            "position": _vector3("Point denoting position in 3D space"),
-            "orientation": _quaternion("Quaternion denoting orientation in 3D space"),
-        },
-    )
-
-
-def _color(description: str) -> dict[str, Any]:
-    """``foxglove.Color``."""
-    names = {"r": "Red", "g": "Green", "b": "Blue", "a": "Alpha"}
-    return _object(
-        "foxglove.Color",
-        description,
-        {k: _typed("number", f"{v} value between 0 and 1") for k, v in names.items()},
-    )
-
-
-def _enum(title: str, description: str, values: Sequence[tuple[str, str]]) -> dict[str, Any]:
-    """A Foxglove enum: ``oneOf`` constants numbered in order."""
-    options = [{"title": t, "const": i, "description": d} for i, (t, d) in enumerate(values)]
-    return {"title": title, "description": description, "oneOf": options}
-
-
-def _indices() -> dict[str, Any]:
-    """Index arrays of line and triangle primitives."""
-    return _array(
-        {"type": "integer", "minimum": 0},
-        "Indices into the `points` and `colors` attribute arrays",
-    )
-
-
-def _primitive(title: str, description: str, pose: str, **fields: Any) -> dict[str, Any]:
-    """A scene primitive: a pose first, then its own fields."""
-    return _object(title, description, {"pose": _pose(pose), **fields})
-
-
-def _scene_entity() -> dict[str, Any]:
-    """``foxglove.SceneEntity`` with every primitive list Foxglove defines."""
-    colour = _color("Color of the primitive")
-    points = _array(_point3(), "Points")
-    colours = _array(_color("A color in RGBA format"), "Per-point colors")
-    size = _vector3("Size along each axis")
-    return _object(
-        "foxglove.SceneEntity",
-        "A visual element in a 3D scene. An entity may be composed of multiple primitives "
-        "which all share the same frame of reference.",
-        {
-            "timestamp": _time("Timestamp of the entity"),
-            "frame_id": _typed("string", "Frame of reference"),
-            "id": _typed("string", "Identifier for the entity"),
-            "lifetime": _duration("Length of time after which the entity is removed; 0 never"),
-            "frame_locked": _typed("boolean", "Whether the entity follows its frame"),
-            "metadata": _array(
-                _object(
-                    "foxglove.KeyValuePair",
-                    "A key with its associated value",
-                    {"key": _typed("string", "Key"), "value": _typed("string", "Value")},
-                ),
-                "Additional user-provided metadata associated with the entity",
-            ),
-            "arrows": _array(
-                _primitive(
-                    "foxglove.ArrowPrimitive",
-                    "A primitive representing an arrow",
-                    "Position of the arrow's tail and orientation of the arrow",
-                    shaft_length=_typed("number", "Length of the arrow shaft"),
-                    shaft_diameter=_typed("number", "Diameter of the arrow shaft"),
-                    head_length=_typed("number", "Length of the arrow head"),
-                    head_diameter=_typed("number", "Diameter of the arrow head"),
-                    color=colour,
-                ),
-                "Arrow primitives",
-            ),
-            "cubes": _array(
-                _primitive(
-                    "foxglove.CubePrimitive",
-                    "A primitive representing a cube or rectangular prism",
-                    "Position of the center of the cube and orientation of the cube",
-                    size=size,
-                    color=colour,
-                ),
-                "Cube primitives",
-            ),
-            "spheres": _array(
-                _primitive(
-                    "foxglove.SpherePrimitive",
-                    "A primitive representing a sphere or ellipsoid",
-                    "Position of the center of the sphere and orientation of the sphere",
-                    size=size,
-                    color=colour,
-                ),
-                "Sphere primitives",
-            ),
-            "cylinders": _array(
-                _primitive(
-                    "foxglove.CylinderPrimitive",
-                    "A primitive representing a cylinder, elliptic cylinder, or truncated cone",
-                    "Position of the center of the cylinder and orientation of the cylinder",
-                    size=_vector3("Size of the cylinder's bounding box"),
-                    bottom_scale=_typed("number", "0-1, ratio of the bottom face diameter"),
-                    top_scale=_typed("number", "0-1, ratio of the top face diameter"),
-                    color=colour,
-                ),
-                "Cylinder primitives",
-            ),
-            "lines": _array(
-                {
-                    **_object(
-                        "foxglove.LinePrimitive",
-                        "A primitive representing a series of points connected by lines",
-                        {
-                            "type": _enum(
-                                "foxglove.LineType",
-                                "Drawing primitive to use for lines",
-                                [
-                                    ("LINE_STRIP", "Connected line segments"),
-                                    ("LINE_LOOP", "Closed polygon"),
-                                    ("LINE_LIST", "Individual line segments"),
-                                ],
-                            ),
-                            "pose": _pose("Origin of lines relative to reference frame"),
-                            "thickness": _typed("number", "Line thickness"),
-                            "scale_invariant": _typed("boolean", "Thickness in screen pixels"),
-                            "points": points,
-                            "color": colour,
-                            "colors": colours,
-                            "indices": _indices(),
-                        },
-                    )
-                },
-                "Line primitives",
-            ),
-            "triangles": _array(
-                _primitive(
-                    "foxglove.TriangleListPrimitive",
-                    "A primitive representing a set of triangles or a surface tiled by triangles",
-                    "Origin of triangles relative to reference frame",
-                    points=_array(_point3(), "Vertices, interpreted as a list of triples"),
-                    color=colour,
-                    colors=colours,
-                    indices=_indices(),
-                ),
-                "Triangle list primitives",
-            ),
-            "texts": _array(
-                _primitive(
-                    "foxglove.TextPrimitive",
-                    "A primitive representing a text label",
-                    "Position of the center of the text box and orientation of the text",
-                    billboard=_typed("boolean", "Whether the text always faces the camera"),
-                    font_size=_typed("number", "Font size (height of one line of text)"),
-                    scale_invariant=_typed("boolean", "Font size in screen pixels"),
-                    color=colour,
-                    text=_typed("string", "Text"),
-                ),
-                "Text primitives",
-            ),
-            "models": _array(
-                _primitive(
-                    "foxglove.ModelPrimitive",
-                    "A primitive representing a 3D model file",
-                    "Origin of model relative to reference frame",
-                    scale=_vector3("Scale factor to apply to the model along each axis"),
-                    color=colour,
-                    override_color=_typed("boolean", "Whether to use `color` over materials"),
-                    url=_typed("string", "URL pointing to model file"),
-                    media_type=_typed("string", "Media type of embedded model"),
-                    data=_typed("string", "Embedded model", contentEncoding="base64"),
-                ),
-                "Model primitives",
-            ),
-        },
-    )
-
-
-def _foxglove_schemas() -> dict[str, dict[str, Any]]:
-    """The Foxglove message schemas Aisle writes, by schema name."""
-    transform = _object(
-        "foxglove.FrameTransform",
-        "A transform between two reference frames in 3D space",
-        {
-            "timestamp": _time("Timestamp of transform"),
-            "parent_frame_id": _typed("string", "Name of the parent frame"),
-            "child_frame_id": _typed("string", "Name of the child frame"),
-            "translation": _vector3("Translation component of the transform"),
-            "rotation": _quaternion("Rotation component of the transform"),
-        },
-    )
-    deletion = _object(
-        "foxglove.SceneEntityDeletion",
-        "Command to remove previously published entities",
-        {
-            "timestamp": _time("Only matching entities earlier than this are deleted"),
-            "type": _enum(
-                "foxglove.SceneEntityDeletionType",
-                "Type of deletion action to perform",
-                [("MATCHING_ID", "Delete the entity with `id`"), ("ALL", "Delete all")],
-            ),
-            "id": _typed("string", "Identifier which must match if `type` is `MATCHING_ID`."),
-        },
-    )
-    levels = [(name.upper(), f"{name.capitalize()} log level") for name in LOG_LEVELS]
-    return {
-        "foxglove.FrameTransforms": _object(
-            "foxglove.FrameTransforms",
-            "An array of FrameTransform messages",
-            {"transforms": _array(transform, "Array of transforms")},
-        ),
-        "foxglove.PoseInFrame": _object(
-            "foxglove.PoseInFrame",
-            "A timestamped pose for an object or reference frame in 3D space",
-            {
-                "timestamp": _time("Timestamp of pose"),
-                "frame_id": _typed("string", "Frame of reference for pose position"),
-                "pose": _pose("Pose in 3D space"),
-            },
-        ),
-        "foxglove.PosesInFrame": _object(
-            "foxglove.PosesInFrame",
-            "An array of timestamped poses for an object or reference frame in 3D space",
-            {
-                "timestamp": _time("Timestamp of pose"),
-                "frame_id": _typed("string", "Frame of reference for pose position"),
-                "poses": _array(_pose("A position and orientation"), "Poses in 3D space"),
-            },
-        ),
-        "foxglove.LaserScan": _object(
-            "foxglove.LaserScan",
-            "A single scan from a planar laser range-finder",
-            {
-                "timestamp": _time("Timestamp of scan"),
-                "frame_id": _typed("string", "Frame of reference"),
-                "pose": _pose("Origin of scan relative to frame of reference"),
-                "start_angle": _typed("number", "Bearing of first point, in radians"),
-                "end_angle": _typed("number", "Bearing of last point, in radians"),
-                "ranges": _array({"type": "number"}, "Distance of detections from origin"),
-                "intensities": _array({"type": "number"}, "Intensity of detections"),
-            },
-        ),
-        "foxglove.SceneUpdate": _object(
-            "foxglove.SceneUpdate",
-            "An update to the entities displayed in a 3D scene",
-            {
-                "deletions": _array(deletion, "Scene entities to delete"),
-                "entities": _array(_scene_entity(), "Scene entities to add or replace"),
-            },
-        ),
-        "foxglove.Log": _object(
-            "foxglove.Log",
-            "A log message",
-            {
-                "timestamp": _time("Timestamp of log message"),
-                "level": _enum("foxglove.LogLevel", "Log level", levels),
-                "message": _typed("string", "Log message"),
-                "name": _typed("string", "Process or node name"),
-                "file": _typed("string", "Filename"),
-                "line": _typed("integer", "Line number in the file", minimum=0),
-            },
-        ),
-    }
-
-
-def _numbers(description: str) -> dict[str, Any]:
-    """A list of numbers, one per robot or obstacle; null where a value is not finite."""
-    return _array({"type": ["number", "null"]}, description)
-
-
-def _strings(description: str) -> dict[str, Any]:
-    """A list of strings."""
-    return _array({"type": "string"}, description)
-
-
-def _maybe(description: str) -> dict[str, Any]:
-    """A number that is null when not finite or not known."""
-    return _typed(["number", "null"], description)
 
 
 def _aisle_schemas() -> dict[str, dict[str, Any]]:
@@ -462,68 +109,68 @@ def _aisle_schemas() -> dict[str, dict[str, Any]]:
         "(planners.episode_metrics.RobotMetrics; null for a non-finite number)",
         "type": "object",
         "properties": {
-            "robot": _typed("string", "Robot id"),
-            "outcome": _typed("string", "One of " + ", ".join(OUTCOMES), enum=list(OUTCOMES)),
-            "task_times_s": _numbers("Sim time each task was done, s"),
+            "robot": typed("string", "Robot id"),
+            "outcome": typed("string", "One of " + ", ".join(OUTCOMES), enum=list(OUTCOMES)),
+            "task_times_s": numbers("Sim time each task was done, s"),
         },
         "required": ["robot", "outcome"],
         "additionalProperties": {"anyOf": [scalar, {"type": "array"}]},
     }
     return {
-        "aisle.FleetState": _object(
+        "aisle.FleetState": object_schema(
             "aisle.FleetState",
             "The fleet at one control tick: parallel lists in the order of `robots`",
             {
-                "timestamp": _time("Simulation time of the tick"),
-                "robots": _strings("Robot ids; every per-robot list follows this order"),
-                "x": _numbers("Actual x, m"),
-                "y": _numbers("Actual y, m"),
-                "yaw": _numbers("Actual heading, rad"),
-                "v": _numbers("Actual forward speed, m/s"),
-                "omega": _numbers("Actual yaw rate, rad/s"),
-                "cmd_v": _numbers("Planner's commanded speed, m/s"),
-                "cmd_omega": _numbers("Planner's commanded yaw rate, rad/s"),
-                "mode": _strings("Planner mode, e.g. apf, annealing, virtual_target, done"),
-                "force_x": _numbers("Potential-field force, x"),
-                "force_y": _numbers("Potential-field force, y"),
-                "clearance": _numbers("Distance to the nearest obstacle or robot, m"),
-                "obstacles": _strings("Moving obstacle names; the lists below follow them"),
-                "obstacle_x": _numbers("Moving obstacle x, m"),
-                "obstacle_y": _numbers("Moving obstacle y, m"),
-                "obstacle_yaw": _numbers("Moving obstacle heading, rad"),
+                "timestamp": time_schema("Simulation time of the tick"),
+                "robots": strings("Robot ids; every per-robot list follows this order"),
+                "x": numbers("Actual x, m"),
+                "y": numbers("Actual y, m"),
+                "yaw": numbers("Actual heading, rad"),
+                "v": numbers("Actual forward speed, m/s"),
+                "omega": numbers("Actual yaw rate, rad/s"),
+                "cmd_v": numbers("Planner's commanded speed, m/s"),
+                "cmd_omega": numbers("Planner's commanded yaw rate, rad/s"),
+                "mode": strings("Planner mode, e.g. apf, annealing, virtual_target, done"),
+                "force_x": numbers("Potential-field force, x"),
+                "force_y": numbers("Potential-field force, y"),
+                "clearance": numbers("Distance to the nearest obstacle or robot, m"),
+                "obstacles": strings("Moving obstacle names; the lists below follow them"),
+                "obstacle_x": numbers("Moving obstacle x, m"),
+                "obstacle_y": numbers("Moving obstacle y, m"),
+                "obstacle_yaw": numbers("Moving obstacle heading, rad"),
             },
         ),
-        "aisle.Event": _object(
+        "aisle.Event": object_schema(
             "aisle.Event",
             "Something that happened to a robot or the fleet",
             {
-                "timestamp": _time("Simulation time of the event"),
-                "kind": _typed("string", "Event kind", enum=list(EVENT_KINDS)),
-                "robot": _typed("string", "Robot id, empty for fleet events"),
-                "time": _typed("number", "Simulation time, s"),
-                "x": _maybe("Where, m (null for fleet events)"),
-                "y": _maybe("Where, m (null for fleet events)"),
+                "timestamp": time_schema("Simulation time of the event"),
+                "kind": typed("string", "Event kind", enum=list(EVENT_KINDS)),
+                "robot": typed("string", "Robot id, empty for fleet events"),
+                "time": typed("number", "Simulation time, s"),
+                "x": maybe_number("Where, m (null for fleet events)"),
+                "y": maybe_number("Where, m (null for fleet events)"),
                 "detail": {"type": "object", "description": "Kind-specific details"},
             },
         ),
-        "aisle.Timing": _object(
+        "aisle.Timing": object_schema(
             "aisle.Timing",
             "Wall-clock times of the planning calls of one tick, one per listed robot (the "
             "only wall-clock values in a log)",
             {
-                "timestamp": _time("Simulation time of the calls"),
-                "kind": _typed("string", "Planner layer", enum=list(TIMING_KINDS)),
-                "robots": _strings("Robot id of each call"),
-                "seconds": _numbers("Wall-clock seconds each call spent planning"),
+                "timestamp": time_schema("Simulation time of the calls"),
+                "kind": typed("string", "Planner layer", enum=list(TIMING_KINDS)),
+                "robots": strings("Robot id of each call"),
+                "seconds": numbers("Wall-clock seconds each call spent planning"),
             },
         ),
-        "aisle.Summary": _object(
+        "aisle.Summary": object_schema(
             "aisle.Summary",
             "The final summary of an episode",
             {
-                "timestamp": _time("Simulation time at the end of the episode"),
-                "interrupted": _typed("boolean", "Whether the run stopped before its end"),
-                "robots": _array(outcome, "One outcome per robot"),
+                "timestamp": time_schema("Simulation time at the end of the episode"),
+                "interrupted": typed("boolean", "Whether the run stopped before its end"),
+                "robots": array_schema(outcome, "One outcome per robot"),
                 "fleet": {
                     "type": "object",
                     "additionalProperties": scalar,
@@ -547,7 +194,7 @@ class TopicSpec:
 
 def _specs() -> dict[str, TopicSpec]:
     """Every topic of an Aisle log, keyed by its topic or topic pattern."""
-    schemas = {**_foxglove_schemas(), **_aisle_schemas()}
+    schemas = {**foxglove_schemas(), **_aisle_schemas()}
     layout = {
         TF: "foxglove.FrameTransforms",
         SCENE: "foxglove.SceneUpdate",
