@@ -212,6 +212,7 @@ def run(args: argparse.Namespace) -> int:
         )
         print(result_table(result))
         print(f"log written to {out} ({result.messages} messages)")
+        print(f"open it in Foxglove, or: aisle analyse {out} --plot logs")
     if result.interrupted:
         return EXIT_INTERRUPTED
     return 0 if result.success else EXIT_FAILED
