@@ -22,7 +22,7 @@ from typing import Any
 import fcl
 import numpy as np
 import pybullet as pb
-from timing import environment, gc_paused, progress, save_json
+from timing import environment, gc_paused, grouped_lines, progress, save_json
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
@@ -417,17 +417,15 @@ def render(report: Report) -> str:
         "",
     ]
     header = f"{'query':<24}{'peer':<30}{'runs':>6}{'median ms':>12}{'min ms':>10}{'ours/peer':>11}"
-    lines += [header, "-" * len(header)]
-    last = None
-    for row in report.rows:
-        if last is not None and row.query != last:
-            lines.append("")
-        last = row.query
-        ratio = "" if row.ratio is None else f"{row.ratio:.2f}x"
-        lines.append(
+    lines += grouped_lines(
+        header,
+        report.rows,
+        lambda row: row.query,
+        lambda row: (
             f"{row.query:<24}{row.peer:<30}{row.runs:>6}{row.median_ms:>12.4f}"
-            f"{row.min_ms:>10.4f}{ratio:>11}"
-        )
+            f"{row.min_ms:>10.4f}{'' if row.ratio is None else f'{row.ratio:.2f}x':>11}"
+        ),
+    )
     lines += [
         "",
         "median ms is per call (per tick for all robots); runs of (b) and (c) time batches of",

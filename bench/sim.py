@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from timing import environment, gc_paused, progress, save_json
+from timing import environment, gc_paused, grouped_lines, progress, save_json
 
 from robots.kinematics import Command
 from robots.spec import SPECS, LidarSpec
@@ -218,17 +218,15 @@ def render(report: Report) -> str:
         "",
     ]
     header = f"{'section':<11}{'what':<32}{'runs':>6}{'median ms':>12}{'min ms':>10}{'us/ray':>9}"
-    lines += [header, "-" * len(header)]
-    last = None
-    for row in report.rows:
-        if last is not None and row.section != last:
-            lines.append("")
-        last = row.section
-        per_ray = "" if row.us_per_ray is None else f"{row.us_per_ray:.3f}"
-        lines.append(
+    lines += grouped_lines(
+        header,
+        report.rows,
+        lambda row: row.section,
+        lambda row: (
             f"{row.section:<11}{row.what:<32}{row.runs:>6}{row.median_ms:>12.4f}"
-            f"{row.min_ms:>10.4f}{per_ray:>9}"
-        )
+            f"{row.min_ms:>10.4f}{'' if row.us_per_ray is None else f'{row.us_per_ray:.3f}':>9}"
+        ),
+    )
     lines += ["", "median ms is per call: per physics step, per tick for all robots, per scan."]
     lines += [f"  {r.section} {r.what}: {r.note}" for r in report.rows if r.note]
     return "\n".join(lines)

@@ -7,10 +7,13 @@ import json
 import os
 import platform
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
+from typing import TypeVar
+
+T = TypeVar("T")
 
 
 def progress(message: str) -> None:
@@ -51,3 +54,18 @@ def save_json(path: Path | None, document: object) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(document, indent=2) + "\n")
     progress(f"wrote {path}")
+
+
+def grouped_lines(
+    header: str, rows: Sequence[T], group: Callable[[T], object], line: Callable[[T], str]
+) -> list[str]:
+    """A report table: the header, a rule, then one line per row, with a blank line where
+    ``group`` changes between neighbouring rows."""
+    lines = [header, "-" * len(header)]
+    last: object = None
+    for k, row in enumerate(rows):
+        if k and group(row) != last:
+            lines.append("")
+        last = group(row)
+        lines.append(line(row))
+    return lines
