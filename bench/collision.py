@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -22,7 +20,7 @@ from typing import Any
 import fcl
 import numpy as np
 import pybullet as pb
-from timing import environment, gc_paused, grouped_lines, progress, save_json
+from timing import environment, grouped_lines, progress, save_json, time_it
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
@@ -69,19 +67,6 @@ class Report:
     layout: dict[str, Any]
     rows: list[Row] = field(default_factory=list)
     agreement: list[Agreement] = field(default_factory=list)
-
-
-def time_it(fn: Callable[[], object], repeats: int, calls: int) -> tuple[float, float]:
-    """Median and minimum milliseconds per call over ``repeats`` runs of ``calls`` calls."""
-    fn()  # warm caches and lazy setup
-    samples = []
-    with gc_paused():
-        for _ in range(repeats):
-            start = time.perf_counter()
-            for _ in range(calls):
-                fn()
-            samples.append((time.perf_counter() - start) / calls * 1e3)
-    return statistics.median(samples), min(samples)
 
 
 # --------------------------------------------------------------------------- the layout

@@ -13,15 +13,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-import statistics
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from timing import environment, gc_paused, grouped_lines, progress, save_json
+from timing import environment, grouped_lines, progress, save_json, time_it
 
 from robots.kinematics import Command
 from robots.spec import SPECS, LidarSpec
@@ -64,19 +62,6 @@ class Report:
     layout: dict[str, Any]
     setup_s: dict[str, float] = field(default_factory=dict)
     rows: list[Row] = field(default_factory=list)
-
-
-def time_it(fn: Callable[[], object], repeats: int, calls: int) -> tuple[float, float]:
-    """Median and minimum milliseconds per call over ``repeats`` runs of ``calls`` calls."""
-    fn()  # warm caches and lazy setup
-    samples = []
-    with gc_paused():
-        for _ in range(repeats):
-            start = time.perf_counter()
-            for _ in range(calls):
-                fn()
-            samples.append((time.perf_counter() - start) / calls * 1e3)
-    return statistics.median(samples), min(samples)
 
 
 def populate(sim: Sim, world: World) -> None:

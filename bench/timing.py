@@ -6,7 +6,9 @@ import gc
 import json
 import os
 import platform
+import statistics
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from importlib import metadata
@@ -69,3 +71,16 @@ def grouped_lines(
         last = group(row)
         lines.append(line(row))
     return lines
+
+
+def time_it(fn: Callable[[], object], repeats: int, calls: int) -> tuple[float, float]:
+    """Median and minimum milliseconds per call over ``repeats`` runs of ``calls`` calls."""
+    fn()  # warm caches and lazy setup
+    samples = []
+    with gc_paused():
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            samples.append((time.perf_counter() - start) / calls * 1e3)
+    return statistics.median(samples), min(samples)
