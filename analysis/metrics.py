@@ -24,17 +24,7 @@ from planners.episode_metrics import (
     robot_metrics,
     run_samples,
 )
-
-ENDINGS: dict[str, str] = {
-    "goal_reached": "reached",
-    "collision": "collided",
-    "stuck": "stuck",
-    "timeout": "timeout",
-}
-"""The event that ends a robot, and the outcome it ends with."""
-
-RUNNING = "running"
-"""Outcome of a robot with no ending event: the log was cut while it still ran."""
+from planners.outcomes import ENDINGS, RUNNING
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.metrics import path_length, smoothness, trajectory_turns
-
-#: Outcomes a robot can end with; only ``reached`` counts as an arrival.
-OUTCOMES = ("reached", "collided", "stuck", "timeout")
+from planners.outcomes import OUTCOMES, Outcome
 
 
 def run_samples(modes: Sequence[str]) -> np.ndarray:
@@ -55,7 +53,7 @@ class RobotMetrics:
     @property
     def arrived(self) -> bool:
         """True when the robot did every task without a collision."""
-        return self.outcome == "reached" and self.collisions == 0
+        return self.outcome == Outcome.REACHED and self.collisions == 0
 
 
 def robot_metrics(

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planners.outcomes import LOCAL_EVENT_KINDS
 from robots.kinematics import Command
 from worlds.scenario import Pose2D
 
@@ -48,13 +49,4 @@ class LocalEvent:
     detail: dict[str, float] = field(default_factory=dict)
 
 
-EVENT_KINDS = (
-    "local_minimum",
-    "annealing_started",
-    "annealing_escaped",
-    "annealing_failed",
-    "virtual_target_set",
-    "virtual_target_released",
-    "goal_reached",
-    "gave_up",
-)
+EVENT_KINDS = LOCAL_EVENT_KINDS

@@ -18,6 +18,7 @@ import numpy as np
 from planners.local_registry import LocalPlanner
 from planners.local_types import STOP, Command, LocalObservation
 from planners.lookahead import PathTracker
+from planners.outcomes import RUNNING
 from robots.kinematics import UnicycleLimits, heading_command, limit_command
 from robots.spec import RobotSpec
 from runner.routing import Route, plan_route
@@ -39,8 +40,6 @@ STALL_DISTANCE = 0.3
 #: ... and after this many recoveries (replan after a stall or a give-up) on one task, stuck.
 MAX_RECOVERIES = 3
 
-RUNNING = "running"
-OUTCOMES = ("reached", "collided", "stuck", "timeout")
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ import orjson
 import trimesh
 
 from planners.episode_metrics import OUTCOMES, FleetMetrics, RobotMetrics
-from planners.local_types import EVENT_KINDS as LOCAL_EVENT_KINDS
+from planners.outcomes import WARNING_EVENTS, EventKind
 from runner.json_schemas import (
     LOG_LEVELS,
     array_schema,
@@ -83,20 +83,7 @@ ROBOT_PATH = "/robots/{robot}/path"
 ROBOT_SCAN = "/robots/{robot}/scan"
 
 #: The runner's own event kinds, then every kind the local planners report.
-EVENT_KINDS: tuple[str, ...] = (
-    "plan",
-    "replan",
-    "stalled",
-    "collision",
-    "stuck",
-    "task_done",
-    "timeout",
-    "deadlock",
-    *LOCAL_EVENT_KINDS,
-)
-WARNING_EVENTS = frozenset(
-    {"stalled", "annealing_failed", "collision", "stuck", "gave_up", "timeout", "deadlock"}
-)
+EVENT_KINDS: tuple[str, ...] = tuple(EventKind)
 TIMING_KINDS: tuple[str, ...] = ("global", "local")
 
 
