@@ -24,6 +24,7 @@ from timing import environment, grouped_lines, progress, save_json, time_it
 
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, Pose2D, RobotFootprint, StaticObstacle
+from worlds.static_scene import StaticScene
 
 ROBOT = RobotFootprint(0.3, 0.4)
 FLOOR = (60.0, 40.0)
@@ -99,7 +100,7 @@ def robot_positions(scene: CollisionScene, n: int, seed: int) -> np.ndarray:
     r = ROBOT.radius
     while len(placed) < n:
         p = rng.uniform((r, r), (FLOOR[0] - r, FLOOR[1] - r))
-        if scene.nearest_static(r, ROBOT.height, p).distance < CLEARANCE:
+        if scene.static.nearest_static(r, ROBOT.height, p).distance < CLEARANCE:
             continue
         if any(np.hypot(*(p - q)) < 2 * r + CLEARANCE for q in placed):
             continue
@@ -292,7 +293,7 @@ def agreement(
 def run(args: argparse.Namespace) -> Report:
     """Build the world for each peer, check the answers agree, then time every query."""
     shelves = shelf_layout(args.shelves, SEED)
-    scene = CollisionScene(shelves)
+    scene = CollisionScene(StaticScene(shelves))
     xy = robot_positions(scene, args.robots, SEED)
     for i, (x, y) in enumerate(xy):
         scene.add_robot(f"r{i}", ROBOT, x, y)

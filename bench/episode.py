@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robots.spec import get_spec
 from runner.episode import EpisodeOptions, EpisodeResult, run_episode
-from runner.movers import Movers
+from runner.env.movers import Movers
 from runner.scenarios import load, resolve
 from runner.sim import Sim
 

@@ -23,7 +23,7 @@ from planners.local_registry import local_planner_names, make_local_planner
 from planners.local_types import Command, LocalObservation
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
-from runner.local_run import drive, lidar_for, sample_pairs
+from runner.local_run import drive, sample_pairs
 from runner.scenarios import load
 from worlds.scenario import Pose2D
 
@@ -60,11 +60,10 @@ def run_times(name: str, runs: int) -> tuple[float, float, int]:
     """Median planning ms per 10 m of driving on paper_moderate, mean run length, arrivals."""
     world = load("paper_moderate")
     spec = get_spec(world.scenario.robots[0].spec)
-    lidar = lidar_for(world)
     pairs = sample_pairs(world, spec.radius, runs, np.random.default_rng(11))
     per10, lengths, arrived = [], [], 0
     for k, (start, goal) in enumerate(pairs):
-        run = drive(world, lidar, spec, name, start, goal, np.random.default_rng(k))
+        run = drive(world, spec, name, start, goal, np.random.default_rng(k))
         arrived += run.arrived
         if run.arrived and run.length_m > 1.0:
             per10.append(run.wall_s * 1e3 * 10.0 / run.length_m)

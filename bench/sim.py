@@ -24,7 +24,7 @@ from timing import environment, grouped_lines, progress, save_json, time_it
 from robots.kinematics import Command
 from robots.spec import SPECS, LidarSpec
 from runner import scenarios
-from runner.local_run import lidar_for
+from runner.env.backends import lidar_for
 from runner.sim import RAY_BATCH, Sim
 from worlds.routes import route_pose
 from worlds.scenario import Pose2D

@@ -3,24 +3,23 @@
 The scenario file is attached and the run's metadata written first; then the scene once,
 and every control tick the fleet state, the frame transforms and a pose per robot; scans
 when a robot's lidar fires, paths when a robot (re)plans, events as they happen, planning
-wall times on their own topic, and the summary at the end. With no output path nothing is
-written (the episode still runs), so tests and benchmarks can measure with and without it.
+wall times on their own topic, and the summary at the end. The log only reads the
+environment's and the stack's state. With no output path nothing is written (the episode
+still runs), so tests and benchmarks can measure with and without it.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
 
 from planners.episode_metrics import FleetMetrics, RobotMetrics
-from robots.lidar import Scan
 from runner import log_schema as ls
-from runner.agent import RobotAgent
+from runner.env import FleetEnv
+from runner.policy.stack import PlannerStack
 from runner.recorder import Recorder
-from worlds.scenario import PlannerChoice, Pose2D
-from worlds.world import World
 
 #: The Foxglove view (/tf and each robot's pose) is written at up to this rate (Hz): smooth
 #: to watch, and half the messages of a 20 Hz control loop; /aisle/state keeps every tick.
@@ -36,48 +35,48 @@ class EpisodeLog:
     """The episode's log writer; a no-op when ``path`` is None."""
 
     def __init__(
-        self,
-        path: Path | None,
-        world: World,
-        agents: Sequence[RobotAgent],
-        seed: int,
-        planners: Mapping[str, PlannerChoice],
-        scenario_text: str,
-        dt: float,
-        max_time: float,
+        self, path: Path | None, env: FleetEnv, stack: PlannerStack, scenario_text: str = ""
     ) -> None:
         """Open the file and write the attachment and metadata (nothing else yet)."""
-        self._world = world
-        self._agents = list(agents)
-        self._ids = [a.id for a in agents]
+        self._env = env
+        self._stack = stack
+        self._ids = list(env.possible_agents)
         self._rec: Recorder | None = None
         #: Ticks logged so far (counted without a file too).
         self.ticks = 0
-        self._view_every = max(1, round(1.0 / (dt * VIEW_RATE_HZ)))
+        #: Events already written, per robot: (from the environment, from the pilot).
+        self._written = {rid: (0, 0) for rid in self._ids}
+        self._gone: set[str] = set()
+        self._view_every = max(1, round(1.0 / (env.dt * VIEW_RATE_HZ)))
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
-        meta = ls.run_metadata(seed, world.scenario.name, planners)
-        meta.update(
-            control_dt=repr(dt),
-            max_time=repr(float(max_time)),
-            floor=json.dumps(list(world.scenario.floor.size)),
-            robots=json.dumps(
-                {
-                    a.id: {
-                        "spec": a.spec.name,
-                        "radius": a.spec.radius,
-                        "tasks": [[t.name, list(t.point)] for t in a.tasks],
-                    }
-                    for a in agents
-                }
-            ),
-        )
-        self._rec.metadata(ls.METADATA_NAME, meta)
+        self._rec.metadata(ls.METADATA_NAME, self._metadata())
         if scenario_text:
             self._rec.attach(
                 ls.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), ls.SCENARIO_MEDIA_TYPE
             )
+
+    def _metadata(self) -> dict[str, str]:
+        """Seed, planners, timing and each robot's spec and tasks."""
+        env = self._env
+        meta = ls.run_metadata(env.seed, env.world.scenario.name, self._stack.choices)
+        meta.update(
+            control_dt=repr(env.dt),
+            max_time=repr(float(env.max_time)),
+            floor=json.dumps(list(env.world.scenario.floor.size)),
+            robots=json.dumps(
+                {
+                    s.id: {
+                        "spec": s.spec.name,
+                        "radius": s.spec.radius,
+                        "tasks": [[t.name, list(t.point)] for t in s.tasks],
+                    }
+                    for s in env.states
+                }
+            ),
+        )
+        return meta
 
     def __enter__(self) -> EpisodeLog:
         return self
@@ -106,82 +105,109 @@ class EpisodeLog:
         return self._rec.stats.write_seconds if self._rec is not None else 0.0
 
     # ----------------------------------------------------------------- per tick
-    def start(self, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
+    def start(self) -> None:
         """The scene at t = 0, then the first tick."""
-        if self._rec is None:
-            return
-        w = self._world
-        robots = {a.id: (a.spec.radius, a.spec.height) for a in self._agents}
-        scene = ls.initial_scene(0, w.scenario.obstacles, robots, w.scenario.moving, w.meshes)
-        self._rec.write(ls.SCENE, 0, scene)
-        self.tick(0.0, movers, clearance)
-
-    def left(self, t: float, robot_ids: Sequence[str]) -> None:
-        """Robots that left the floor disappear from the 3-D scene."""
-        if self._rec is not None and robot_ids:
-            t_ns = ns(t)
-            self._rec.write(ls.SCENE, t_ns, ls.scene_update(t_ns, deleted_ids=list(robot_ids)))
-
-    def scan(self, t: float, agent: RobotAgent, scan: Scan) -> None:
-        """One robot's lidar sweep, in its own frame."""
         if self._rec is not None:
-            t_ns = ns(t)
-            msg = ls.laser_scan(t_ns, agent.id, scan.ranges, float(scan.angles[0]))
-            self._rec.write(ls.scan_topic(agent.id), t_ns, msg)
+            w = self._env.world
+            robots = {s.id: (s.spec.radius, s.spec.height) for s in self._env.states}
+            scene = ls.initial_scene(0, w.scenario.obstacles, robots, self._env.moving, w.meshes)
+            self._rec.write(ls.SCENE, 0, scene)
+        self.tick()
 
-    def tick(self, t: float, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
-        """The fleet state, transforms and poses at ``t``, and whatever the agents queued."""
+    def tick(self) -> None:
+        """The fleet state, transforms and poses now, and whatever happened since."""
         self.ticks += 1
         if self._rec is None:
-            for a in self._agents:
-                a.timings.clear()
-                a.new_path = False
             return
-        rec, t_ns, agents = self._rec, ns(t), self._agents
+        t_ns = ns(self._env.time)
+        self._state(t_ns)
+        if (self.ticks - 1) % self._view_every == 0:
+            self._view(t_ns)
+        self._left(t_ns)
+        self._scans(t_ns)
+        self._paths_and_events(t_ns)
+        self._timings(t_ns)
+
+    def _state(self, t_ns: int) -> None:
+        """Every robot's pose, motion, command, mode, force and clearance; every mover."""
+        assert self._rec is not None
+        env, stack, states = self._env, self._stack, self._env.states
+        modes = [stack.mode(s.id) if s.active else s.status for s in states]
+        forces = [stack.force(s.id) for s in states]
+        movers = env.mover_poses
         state = ls.fleet_state(
             t_ns,
             self._ids,
-            x=[a.pose.x for a in agents],
-            y=[a.pose.y for a in agents],
-            yaw=[a.pose.yaw for a in agents],
-            v=[a.velocity.v for a in agents],
-            omega=[a.velocity.omega for a in agents],
-            cmd_v=[a.command.v for a in agents],
-            cmd_omega=[a.command.omega for a in agents],
-            mode=[a.mode for a in agents],
-            force_x=[a.force[0] for a in agents],
-            force_y=[a.force[1] for a in agents],
-            clearance=clearance,
+            x=[s.pose.x for s in states],
+            y=[s.pose.y for s in states],
+            yaw=[s.pose.yaw for s in states],
+            v=[s.velocity.v for s in states],
+            omega=[s.velocity.omega for s in states],
+            cmd_v=[s.command.v for s in states],
+            cmd_omega=[s.command.omega for s in states],
+            mode=modes,
+            force_x=[f[0] for f in forces],
+            force_y=[f[1] for f in forces],
+            clearance=[float(g) for g in env.clearance],
             obstacles=list(movers),
             obstacle_x=[p.x for p in movers.values()],
             obstacle_y=[p.y for p in movers.values()],
             obstacle_yaw=[p.yaw for p in movers.values()],
         )
-        rec.write(ls.STATE, t_ns, state)
-        if (self.ticks - 1) % self._view_every == 0:
-            frames = {a.id: (a.pose.x, a.pose.y, a.pose.yaw) for a in agents}
-            frames.update({name: (p.x, p.y, p.yaw) for name, p in movers.items()})
-            rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
-            for a in agents:
-                pose = ls.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
-                rec.write(ls.pose_topic(a.id), t_ns, pose)
-        for a in agents:
-            if a.new_path and a.path is not None:
-                rec.write(ls.path_topic(a.id), t_ns, ls.poses_in_frame(t_ns, a.path))
-                a.new_path = False
-            for e in a.events[a.logged_events :]:
+        self._rec.write(ls.STATE, t_ns, state)
+
+    def _view(self, t_ns: int) -> None:
+        """The Foxglove view: frame transforms and a pose per robot."""
+        assert self._rec is not None
+        states = self._env.states
+        frames = {s.id: (s.pose.x, s.pose.y, s.pose.yaw) for s in states}
+        frames.update({name: (p.x, p.y, p.yaw) for name, p in self._env.mover_poses.items()})
+        self._rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+        for s in states:
+            pose = ls.pose_in_frame(t_ns, s.pose.x, s.pose.y, s.pose.yaw)
+            self._rec.write(ls.pose_topic(s.id), t_ns, pose)
+
+    def _left(self, t_ns: int) -> None:
+        """Robots that left the floor disappear from the 3-D scene."""
+        assert self._rec is not None
+        gone = [s.id for s in self._env.states if s.left and s.id not in self._gone]
+        if gone:
+            self._gone.update(gone)
+            self._rec.write(ls.SCENE, t_ns, ls.scene_update(t_ns, deleted_ids=gone))
+
+    def _scans(self, t_ns: int) -> None:
+        """The sweeps made this tick, each in its robot's frame."""
+        assert self._rec is not None
+        for rid in self._ids:
+            if rid in self._env.fresh:
+                scan = self._env.scans[rid]
+                msg = ls.laser_scan(t_ns, rid, scan.ranges, float(scan.angles[0]))
+                self._rec.write(ls.scan_topic(rid), t_ns, msg)
+
+    def _paths_and_events(self, t_ns: int) -> None:
+        """New global paths, and every event since the last tick."""
+        assert self._rec is not None
+        for s in self._env.states:
+            pilot = self._stack.pilots[s.id]
+            if pilot.new_path and pilot.path is not None:
+                self._rec.write(ls.path_topic(s.id), t_ns, ls.poses_in_frame(t_ns, pilot.path))
+            done_env, done_pilot = self._written[s.id]
+            for e in [*s.events[done_env:], *pilot.events[done_pilot:]]:
                 e_ns = ns(e.time)
                 msg = ls.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
-                rec.write(ls.EVENTS, e_ns, msg)
-                rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
-            a.logged_events = len(a.events)
+                self._rec.write(ls.EVENTS, e_ns, msg)
+                self._rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
+            self._written[s.id] = (len(s.events), len(pilot.events))
+
+    def _timings(self, t_ns: int) -> None:
+        """This tick's planner calls, one message per planner layer."""
+        assert self._rec is not None
+        pilots = self._stack.pilots
         for kind in ls.TIMING_KINDS:
-            calls = [(a.id, sec) for a in agents for k, sec in a.timings if k == kind]
+            calls = [(rid, sec) for rid in self._ids for k, sec in pilots[rid].timings if k == kind]
             if calls:
                 robots, seconds = zip(*calls, strict=True)
-                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, kind, robots, seconds))
-        for a in agents:
-            a.timings.clear()
+                self._rec.write(ls.TIMING, t_ns, ls.timing(t_ns, kind, robots, seconds))
 
     def finish(
         self, t: float, robots: Sequence[RobotMetrics], fleet: FleetMetrics, interrupted: bool

@@ -1,35 +1,30 @@
 """Running a local planner alone: a unicycle robot, a lidar model, FCL collision checks.
 
-No physics simulator: the robot's pose is integrated from the commands within its limits,
-it senses the static obstacles through the planar lidar model, and every tick FCL says
-whether its footprint touches an obstacle. This is what `aisle local` measures.
+The fleet environment's planar backend with one robot and nothing else moving: the pose is
+integrated from the commands within the robot's limits, it senses the static obstacles
+through the planar lidar model every tick, and FCL says whether its footprint touches an
+obstacle. This is what `aisle local` measures.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
 
-from planners.local_registry import make_local_planner
-from planners.local_types import Command, LocalEvent, LocalObservation
-from planners.lookahead import PathTracker
 from planners.metrics import path_length, trajectory_turns
-from robots.kinematics import UnicycleLimits, integrate, limit_command
-from robots.lidar import LidarModel, cluster_points
+from planners.outcomes import EventKind, Outcome
 from robots.spec import RobotSpec
-from runner.routing import plan_route
-from worlds.scenario import Pose2D
+from runner.env import FleetEnv
+from runner.env.state import RobotEvent
+from runner.policy.stack import PlannerStack, StackOptions
+from worlds.scenario import Pose2D, RobotConfig
 from worlds.world import World
 
-#: How far ahead on the global path (m) the local planner's target sits.
-LOOKAHEAD = 1.0
-#: Sensed points further apart than this along the scan belong to different obstacles.
-CLUSTER_GAP = 0.5
-
+#: The id of the one robot of a local run.
+LOCAL_ROBOT = "robot"
 
 @dataclass(frozen=True)
 class LocalRun:
@@ -45,7 +40,7 @@ class LocalRun:
     annealing_iterations: int
     escapes: int
     wall_s: float
-    events: tuple[LocalEvent, ...] = field(default=(), repr=False)
+    events: tuple[RobotEvent, ...] = field(default=(), repr=False)
 
     @property
     def arrived(self) -> bool:
@@ -65,109 +60,72 @@ class LocalRun:
 
 def drive(
     world: World,
-    lidar: LidarModel,
     spec: RobotSpec,
     planner_name: str,
     start: Pose2D,
     goal: tuple[float, float],
     rng: np.random.Generator,
-    dt: float = 0.05,
     max_time: float = 60.0,
     global_planner: str | None = None,
     **overrides: object,
 ) -> LocalRun:
     """Drive from ``start`` to ``goal`` with one local planner until it ends or time runs out.
 
-    With ``global_planner`` the robot first plans on the grid inflated by its radius and the
-    local planner's target is a lookahead point on that path; otherwise it heads straight
-    for the goal.
+    The robot is alone on the planar backend of the fleet environment and senses every
+    control tick. With ``global_planner`` it first plans on the grid inflated by its radius
+    and the local planner's target is a lookahead point on that path; otherwise it heads
+    straight for the goal. A local planner that gives up ends the run.
     """
-    limits = UnicycleLimits.from_spec(spec)
-    tracker = None
-    if global_planner is not None:
-        path = global_path(world, global_planner, spec.radius, start, goal)
-        if path is None:
-            return LocalRun(planner_name, start, goal, "no_path", np.array([[start.x, start.y]]),
-                            0.0, 0, 0, 0, 0.0)  # fmt: skip
-        tracker = PathTracker(path, LOOKAHEAD)
-    bounds = (0.0, 0.0, *world.scenario.floor.size)
-    planner = make_local_planner(planner_name, limits, dt, rng, spec.radius, **overrides)
-    planner.reset()
-    pose = start
-    velocity = Command(0.0, 0.0)
-    trajectory = [(pose.x, pose.y)]
-    events: list[LocalEvent] = []
-    wall = 0.0
-    outcome = "timeout"
-    steps = 0
-    t = 0.0
-    while t < max_time - 1e-9:
-        scan = lidar.scan(pose, spec.lidar)
-        clusters = cluster_points(scan.points, scan.beam_index, spec.lidar.beams, CLUSTER_GAP)
-        target = goal if tracker is None else tracker.target((pose.x, pose.y))
-        obs = LocalObservation(t, pose, velocity, target, goal, scan.points, clusters, bounds)
-        t0 = time.perf_counter()
-        cmd, new_events = planner.step(obs)
-        wall += time.perf_counter() - t0
-        steps += 1
-        events.extend(new_events)
-        kinds = {e.kind for e in new_events}
-        if "goal_reached" in kinds:
-            outcome = "reached"
-            break
-        if "gave_up" in kinds:
-            outcome = "gave_up"
-            break
-        velocity = limit_command(cmd, velocity, limits, dt)
-        pose = integrate(pose, velocity, dt)
-        t += dt
-        trajectory.append((pose.x, pose.y))
-        xy = (pose.x, pose.y)
-        if not on_floor(world, xy, spec.radius) or world.collision.static_hits(
-            spec.radius, spec.height, xy
-        ):
-            outcome = "collided"
-            break
-    kinds = [e.kind for e in events]
+    robot = RobotConfig(LOCAL_ROBOT, spec.name, start, (goal,))
+    env = FleetEnv(world, "planar", robots=(robot,), moving=(), max_time=max_time, scan_every=1)
+    options = StackOptions(
+        global_planner, planner_name, overrides, follow_path=global_planner is not None,
+        traffic=False, recover=False, approach_speed=None,
+    )  # fmt: skip
+    stack = PlannerStack(env, options, [rng])
+    pilot = stack.pilots[LOCAL_ROBOT]
+    obs, infos = env.reset()
+    trajectory = [(start.x, start.y)]
+    steps, wall = 0, 0.0
+    while env.agents:
+        decision = stack.act(obs, infos)
+        local = [sec for kind, sec in pilot.timings if kind == "local"]
+        steps, wall = steps + len(local), wall + sum(local)
+        if decision.give_up:
+            env.retire(LOCAL_ROBOT, Outcome.STUCK)
+        moves = env.state_of(LOCAL_ROBOT).active
+        obs, _, _, _, infos = env.step(decision.actions)
+        if moves:
+            pose = env.state_of(LOCAL_ROBOT).pose
+            trajectory.append((pose.x, pose.y))
+    env.close()
+    state = env.state_of(LOCAL_ROBOT)
     return LocalRun(
         planner=planner_name,
         start=start,
         goal=goal,
-        outcome=outcome,
+        outcome=_outcome(state.outcome, pilot.path is None and global_planner is not None),
         trajectory=np.asarray(trajectory),
-        sim_time_s=t,
+        sim_time_s=state.end_time if state.end_time is not None else env.time,
         steps=steps,
         annealing_iterations=int(
             sum(
-                e.detail.get("iterations", 0.0)
-                for e in events
-                if e.kind in ("annealing_escaped", "annealing_failed")
+                float(e.detail.get("iterations", 0.0))
+                for e in pilot.events
+                if e.kind in (EventKind.ANNEALING_ESCAPED, EventKind.ANNEALING_FAILED)
             )
         ),
-        escapes=kinds.count("annealing_escaped"),
+        escapes=sum(e.kind == EventKind.ANNEALING_ESCAPED for e in pilot.events),
         wall_s=wall,
-        events=tuple(events),
+        events=tuple(pilot.events),
     )
 
 
-def global_path(
-    world: World, planner: str, radius: float, start: Pose2D, goal: tuple[float, float]
-) -> np.ndarray | None:
-    """A global path in metres from start to goal (endpoints exact), or None (see
-    :func:`runner.routing.plan_route`)."""
-    return plan_route(world, planner, radius, (start.x, start.y), goal).path
-
-
-def floor_edges(world: World) -> np.ndarray:
-    """The floor's four edges as lidar segments (x0, y0, x1, y1): its boundary is a wall."""
-    w, h = world.scenario.floor.size
-    return np.array([[0, 0, w, 0], [w, 0, w, h], [w, h, 0, h], [0, h, 0, 0]], dtype=float)
-
-
-def lidar_for(world: World) -> LidarModel:
-    """A lidar model of the world's static obstacles and the floor's edges."""
-    obstacles = LidarModel.from_obstacles(world.scenario.obstacles)
-    return LidarModel(np.vstack([obstacles.segments, floor_edges(world)]))
+def _outcome(outcome: Outcome | None, no_path: bool) -> str:
+    """The run's outcome word: an environment outcome, ``gave_up`` or ``no_path``."""
+    if outcome is Outcome.STUCK:
+        return "no_path" if no_path else "gave_up"
+    return str(outcome or Outcome.TIMEOUT)
 
 
 def on_floor(world: World, xy: tuple[float, float], radius: float) -> bool:

@@ -18,7 +18,7 @@ from planners.local_registry import (
 from planners.local_types import Command, LocalObservation
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
-from runner.local_run import drive, lidar_for
+from runner.local_run import drive
 from runner.scenarios import load
 from worlds.errors import AisleError
 from worlds.scenario import Pose2D
@@ -32,7 +32,7 @@ def _drive(scenario: str, planner: str, seed: int = 1):
     robot = world.scenario.robots[0]
     goal = world.scenario.task_points(robot)[0]
     rng = np.random.default_rng(seed)
-    return drive(world, lidar_for(world), SPEC, planner, robot.start, goal, rng)
+    return drive(world, SPEC, planner, robot.start, goal, rng)
 
 
 @pytest.mark.parametrize("planner", ["apf", "apf-improved"])

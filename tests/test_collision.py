@@ -23,6 +23,7 @@ from worlds.scenario import (
     Scenario,
     StaticObstacle,
 )
+from worlds.static_scene import StaticScene
 from worlds.world import build_world
 
 R, H = 0.3, 0.4
@@ -39,7 +40,7 @@ DESK = StaticObstacle(
 
 @pytest.fixture
 def scene() -> CollisionScene:
-    return CollisionScene([BOX, TURNED, PILLAR, DESK])
+    return CollisionScene(StaticScene([BOX, TURNED, PILLAR, DESK]))
 
 
 @pytest.mark.parametrize(
@@ -63,13 +64,13 @@ def scene() -> CollisionScene:
     ],
 )
 def test_static_hits(scene: CollisionScene, xy, hits) -> None:
-    assert scene.static_hits(R, H, xy) == hits
+    assert scene.static.static_hits(R, H, xy) == hits
 
 
 def test_static_hits_lists_every_obstacle_touched() -> None:
     a = StaticObstacle("a", BoxShape((1.0, 1.0, 1.0)), Pose2D(0.0, 0.0))
     b = StaticObstacle("b", BoxShape((1.0, 1.0, 1.0)), Pose2D(1.5, 0.0))
-    assert CollisionScene([a, b]).static_hits(0.3, 0.4, (0.75, 0.0)) == ["a", "b"]
+    assert StaticScene([a, b]).static_hits(0.3, 0.4, (0.75, 0.0)) == ["a", "b"]
 
 
 @pytest.mark.parametrize(
@@ -85,7 +86,7 @@ def test_static_hits_lists_every_obstacle_touched() -> None:
     ],
 )
 def test_nearest_static_matches_geometry(scene: CollisionScene, xy, distance, point, name) -> None:
-    near = scene.nearest_static(R, H, xy)
+    near = scene.static.nearest_static(R, H, xy)
     assert near.name == name
     assert near.distance == pytest.approx(distance, abs=TOL)
     np.testing.assert_allclose(near.point, point, atol=1e-3)
@@ -93,16 +94,16 @@ def test_nearest_static_matches_geometry(scene: CollisionScene, xy, distance, po
 
 @pytest.mark.parametrize(("xy", "name"), [((1.2, 0.0), "box"), ((0.5, 12.0), "desk")])
 def test_nearest_static_is_zero_on_contact(scene: CollisionScene, xy, name) -> None:
-    near = scene.nearest_static(R, H, xy)
+    near = scene.static.nearest_static(R, H, xy)
     assert near.distance == 0.0
     assert near.name == name
     assert math.dist(near.point, xy) <= R + 1e-6  # the point is inside the robot's disc
 
 
 def test_nothing_to_hit() -> None:
-    empty = CollisionScene()
-    assert empty.static_hits(R, H, (0.0, 0.0)) == []
-    near = empty.nearest_static(R, H, (0.0, 0.0))
+    empty = CollisionScene(StaticScene())
+    assert empty.static.static_hits(R, H, (0.0, 0.0)) == []
+    near = empty.static.nearest_static(R, H, (0.0, 0.0))
     assert near.distance == math.inf and near.name is None
     empty.add_robot("r", ROBOT, 0.0, 0.0)
     ids, d, p = empty.robot_static_distances()
@@ -119,7 +120,7 @@ def test_robot_static_distances_batch_equals_single_queries(scene: CollisionScen
     assert ids == [f"r{i}" for i in range(len(xy))]
     assert points.shape == (len(xy), 2)
     for i, p in enumerate(xy):
-        near = scene.nearest_static(R, H, p)
+        near = scene.static.nearest_static(R, H, p)
         assert distances[i] == pytest.approx(near.distance, abs=TOL)
         if near.distance > 0:
             np.testing.assert_allclose(points[i], near.point, atol=1e-3)
@@ -128,7 +129,7 @@ def test_robot_static_distances_batch_equals_single_queries(scene: CollisionScen
 
 
 def test_robot_contacts_and_clearance() -> None:
-    scene = CollisionScene([BOX])
+    scene = CollisionScene(StaticScene([BOX]))
     scene.add_robot("b", ROBOT, 3.0, 0.0)
     scene.add_robot("a", ROBOT, 3.59, 0.0)  # 1 cm overlap with b
     scene.add_robot("c", RobotFootprint(0.5, 1.0), 3.0, 2.0)
@@ -144,7 +145,7 @@ def test_robot_contacts_and_clearance() -> None:
 
 
 def test_moving_obstacles_are_moved() -> None:
-    scene = CollisionScene([BOX])
+    scene = CollisionScene(StaticScene([BOX]))
     scene.add_robot("r", ROBOT, 5.0, 5.0)
     cart = MovingObstacle("cart", BoxShape((2.0, 0.5, 1.0)), ((0, 0), (1, 0)), 1.0)
     person = MovingObstacle("person", CylinderShape(0.3, 1.8), ((0, 0), (1, 0)), 1.0)
@@ -174,11 +175,11 @@ def test_mesh_obstacle_from_file(tmp_path: Path) -> None:
     path = tmp_path / "crate.stl"
     trimesh.creation.box(extents=(1.0, 1.0, 1.0)).export(path)  # centred: z from -0.5
     crate = StaticObstacle("crate", MeshShape(path), Pose2D(3.0, 3.0, 0.0))
-    scene = CollisionScene([crate])
-    assert scene.static_hits(R, H, (3.79, 3.0)) == ["crate"]
-    assert scene.static_hits(R, H, (3.0, 3.0)) == ["crate"]  # inside: no triangle touched
-    assert scene.static_hits(R, H, (3.81, 3.0)) == []
-    assert scene.nearest_static(R, H, (4.5, 3.0)).distance == pytest.approx(0.7, abs=TOL)
+    scene = CollisionScene(StaticScene([crate]))
+    assert scene.static.static_hits(R, H, (3.79, 3.0)) == ["crate"]
+    assert scene.static.static_hits(R, H, (3.0, 3.0)) == ["crate"]  # inside: no triangle touched
+    assert scene.static.static_hits(R, H, (3.81, 3.0)) == []
+    assert scene.static.nearest_static(R, H, (4.5, 3.0)).distance == pytest.approx(0.7, abs=TOL)
 
 
 def test_build_world() -> None:
@@ -194,7 +195,7 @@ def test_build_world() -> None:
         robots=(RobotConfig("r1", "diffbot", Pose2D(1.0, 5.0), ((8.0, 5.0),)),),
         moving=(MovingObstacle("p", CylinderShape(0.3, 1.8), ((8.0, 1.0), (8.0, 5.0)), 1.0),),
     )
-    world = build_world(scenario, {"diffbot": ROBOT})
+    world = build_world(scenario)
     assert set(world.meshes) == {"shelf", "pillar"}
     assert world.static_mesh is not None
     assert (world.grid.width, world.grid.height) == (100, 60)
@@ -204,8 +205,9 @@ def test_build_world() -> None:
     assert world.free_area_m2() == pytest.approx(60.0 - 4.0 - 0.32)
     assert world.inflated_grid(0.3) is world.inflated_grid(0.3)
     assert world.inflated_grid(0.3).occupied.sum() > world.grid.occupied.sum()
-    assert world.collision.robot_ids == ["r1"]
-    assert world.collision.static_names == ["shelf", "pillar"]
-    _, distances, _ = world.collision.robot_static_distances()
+    assert world.collision.names == ["shelf", "pillar"]
+    episode = CollisionScene(world.collision)
+    episode.add_robot("r1", ROBOT, 1.0, 5.0)
+    _, distances, _ = episode.robot_static_distances()
     assert distances[0] == pytest.approx(math.hypot(2.0, 1.5) - R, abs=TOL)  # shelf corner
-    assert build_world(scenario).collision.robot_ids == []
+    assert CollisionScene(world.collision).robot_ids == []  # the world keeps no robots

@@ -16,7 +16,9 @@ from mcap.reader import make_reader
 
 from runner import log_schema as ls
 from runner.cli import main
-from runner.episode import EpisodeOptions, EpisodeResult, _agents, run_episode
+from runner.env import FleetEnv
+from runner.episode import EpisodeOptions, EpisodeResult, run_episode
+from runner.policy.stack import PlannerStack, StackOptions, robot_generators
 from runner.log_reader import open_log
 from runner.scenarios import load, resolve, shipped_scenarios
 
@@ -116,8 +118,9 @@ def test_each_robot_gets_its_own_generator_from_the_episode_seed():
     world = load("warehouse_small")
 
     def draws(seed: int) -> list[float]:
-        agents = _agents(world, EpisodeOptions(), seed, 0.05)
-        return [float(a.planner.rng.random()) for a in agents]
+        env = FleetEnv(world)
+        stack = PlannerStack(env, StackOptions(), robot_generators(seed, 3))
+        return [float(p.planner.rng.random()) for p in stack.pilots.values()]
 
     assert draws(7) == draws(7)
     assert len(set(draws(7))) == 3  # split per robot

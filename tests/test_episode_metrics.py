@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from planners.episode_metrics import fleet_metrics, robot_metrics
 from worlds.collision import CollisionScene
 from worlds.scenario import BoxShape, CylinderShape, MovingObstacle, RobotFootprint
+from worlds.static_scene import StaticScene
 
 
 def _square(side: float = 2.0, step: float = 0.05) -> np.ndarray:
@@ -65,7 +66,7 @@ def test_a_collision_is_never_an_arrival_and_fleet_figures_add_up():
 
 
 def test_robot_clearances_take_the_nearest_thing_of_any_kind():
-    scene = CollisionScene()
+    scene = CollisionScene(StaticScene())
     scene.add_robot("a", RobotFootprint(0.3, 0.4), 0.0, 0.0)
     scene.add_robot("b", RobotFootprint(0.3, 0.4), 3.0, 0.0)
     box = MovingObstacle("cart", BoxShape((1.0, 1.0, 1.0)), ((3.0, 2.0), (4.0, 2.0)), 1.0)
@@ -85,7 +86,7 @@ def test_mover_clearance_agrees_with_fcl(x, y, yaw, kind):
     import fcl
 
     shape = BoxShape((1.2, 0.6, 1.0)) if kind == "box" else CylinderShape(0.35, 1.8)
-    scene = CollisionScene()
+    scene = CollisionScene(StaticScene())
     scene.add_robot("r", RobotFootprint(0.3, 0.4), x, y)
     scene.add_moving(MovingObstacle("m", shape, ((0, 0), (1, 0)), 1.0), 0.0, 0.0, yaw)
     ours = scene.robot_clearances()[0]

@@ -24,7 +24,6 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from worlds.collision import CollisionScene
 from worlds.raster import CIRCLE_TOLERANCE_CELLS, grid_shape, rasterise
 from worlds.scenario import (
     BoxShape,
@@ -35,6 +34,7 @@ from worlds.scenario import (
     StaticObstacle,
 )
 from worlds.shapes import footprint_polygons, polygon_ring
+from worlds.static_scene import StaticScene
 
 HEIGHT = 0.4
 GJK_SLACK = 1e-5
@@ -107,7 +107,7 @@ def test_inflated_grid_agrees_with_fcl(world: tuple[list[StaticObstacle], Floor,
     obstacles, floor, radius = world
     res = floor.resolution
     inflated = rasterise(obstacles, floor).inflated(radius)
-    scene = CollisionScene(obstacles)
+    scene = StaticScene(obstacles)
     centres = cell_centres(inflated.occupied.shape, res)
     blocked = inflated.occupied.ravel()
     allowance = res * math.sqrt(2) + CIRCLE_TOLERANCE_CELLS * res + GJK_SLACK
@@ -158,7 +158,7 @@ def test_half_diagonal_allowance_is_too_small() -> None:
     assert grid.occupied[10, 10] and grid.occupied.sum() == 4
     inflated = grid.inflated(radius)
     assert inflated.occupied[11, 9]  # centre (0.95, 1.15): 0.0707 from cell (10, 10)
-    near = CollisionScene([speck]).nearest_static(radius, HEIGHT, (0.95, 1.15))
+    near = StaticScene([speck]).nearest_static(radius, HEIGHT, (0.95, 1.15))
     assert res * math.sqrt(2) / 2 < near.distance < res * math.sqrt(2)
 
 

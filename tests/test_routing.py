@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from planners.types import PlanStatus
-from runner.routing import plan_route, stamp_points
+from runner.policy.routing import plan_route, stamp_points
 from worlds.grid import OccupancyGrid
 from worlds.scenario import BoxShape, Floor, Pose2D, Scenario, StaticObstacle
 from worlds.world import build_world

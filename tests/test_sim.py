@@ -15,7 +15,7 @@ from robots.lidar import Scan
 from robots.spec import SPECS, LidarSpec, RobotSpec
 from robots.urdf_paths import RobotModelError
 from runner import scenarios
-from runner.local_run import lidar_for
+from runner.env.backends import lidar_for
 from runner.sim import (
     FENCE,
     FENCE_THICKNESS,

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from planners.traffic import RightOfWay, TrafficParams
-from runner.movers import Movers
+from runner.env.movers import Movers
 from worlds.scenario import CylinderShape, MovingObstacle
 
 

@@ -7,29 +7,29 @@ display and export use the meshes.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import trimesh
 
-from worlds.collision import CollisionScene
 from worlds.grid import OccupancyGrid
 from worlds.raster import rasterise
-from worlds.scenario import RobotFootprint, Scenario
+from worlds.scenario import Scenario
 from worlds.shapes import merge_meshes, obstacle_mesh
+from worlds.static_scene import StaticScene
 
 
 @dataclass
 class World:
-    """A scenario's geometry: world-frame meshes, the raw grid and the FCL scene."""
+    """A scenario's geometry: world-frame meshes, the raw grid and the static FCL scene.
+
+    Nothing of an episode lives here, so one world serves any number of episodes."""
 
     scenario: Scenario
     meshes: dict[str, trimesh.Trimesh]
     static_mesh: trimesh.Trimesh | None
     grid: OccupancyGrid
-    collision: CollisionScene
+    collision: StaticScene
     _inflated: dict[float, OccupancyGrid] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
@@ -87,23 +87,9 @@ class World:
         return free * self.grid.resolution**2
 
 
-def build_world(
-    scenario: Scenario, footprints: Mapping[str, RobotFootprint] | None = None
-) -> World:
-    """Build meshes, grid and collision scene for a scenario.
-
-    With ``footprints`` (by robot spec name) the robots are added to the collision scene at
-    their start poses, and moving obstacles at their first waypoint; without it the scene
-    holds the static obstacles only, for callers that add robots themselves. A moving
-    obstacle starts facing its second waypoint.
-    """
+def build_world(scenario: Scenario) -> World:
+    """Build meshes, grid and the static collision scene for a scenario."""
     meshes = {ob.name: obstacle_mesh(ob) for ob in scenario.obstacles}
     grid = rasterise(scenario.obstacles, scenario.floor, meshes)
-    collision = CollisionScene(scenario.obstacles, meshes)
-    if footprints is not None:
-        for robot in scenario.robots:
-            collision.add_robot(robot.id, footprints[robot.spec], robot.start.x, robot.start.y)
-        for moving in scenario.moving:
-            (x, y), (nx, ny) = moving.waypoints[0], moving.waypoints[1]
-            collision.add_moving(moving, x, y, math.atan2(ny - y, nx - x))
+    collision = StaticScene(scenario.obstacles, meshes)
     return World(scenario, meshes, merge_meshes(meshes.values()), grid, collision)

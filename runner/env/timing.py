@@ -1,0 +1,16 @@
+"""Wall time an episode spends in each stage, for the benchmark's breakdown."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class StageTimes:
+    """Wall seconds spent moving bodies, sensing, planning, checking and logging."""
+
+    physics: float = 0.0
+    sensing: float = 0.0
+    planning: float = 0.0
+    checks: float = 0.0
+    logging: float = 0.0

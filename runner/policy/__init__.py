@@ -1,0 +1,1 @@
+"""The planner stack as a policy over the fleet environment: routes, local planners, rules."""

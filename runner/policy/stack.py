@@ -1,0 +1,198 @@
+"""The planner stack as a fleet policy: observations in, one command per robot out.
+
+Each robot has a pilot (its improved-A* route and local planner, see
+:mod:`runner.policy.pilot`); over the fleet, the right-of-way rule says who gives way, and
+pairs of stalled robots next to each other are logged as deadlocks. The stack reads only
+what :class:`runner.env.FleetEnv` observes and reports, plus the world's map.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from planners import grid_search, smoothing
+from planners.local_registry import make_local_planner, warm_up_local_planner
+from planners.local_types import Command
+from planners.outcomes import EventKind
+from planners.traffic import RightOfWay, TrafficParams
+from robots.kinematics import UnicycleLimits
+from robots.spec import get_spec
+from runner.env import FleetEnv
+from runner.policy.pilot import RobotPilot, Sensed
+from worlds.scenario import PlannerChoice, Pose2D
+
+#: Potential-field robots in a fleet brake for things coming at them this fast (m/s).
+FLEET_APPROACH_SPEED = 1.0
+#: Two stalled robots whose surfaces are closer than this (m) are in a deadlock.
+DEADLOCK_GAP = 1.0
+
+
+@dataclass(frozen=True)
+class StackOptions:
+    """Which planners every robot runs and which fleet rules apply; None keeps the
+    scenario's own choice."""
+
+    global_planner: str | None = None
+    local_planner: str | None = None
+    #: Local planner parameters; None takes the scenario's when its planner is kept.
+    local_params: Mapping[str, object] | None = None
+    #: Off, robots have no global path: the local planner heads straight for the goal.
+    follow_path: bool = True
+    #: Off, robots drive straight at their goals and avoid nothing (tests of collisions).
+    planning: bool = True
+    #: Right of way between robots (see planners.traffic); off, robots meet as obstacles.
+    traffic: bool = True
+    #: Off, a local planner that gives up ends its robot (the local planner alone).
+    recover: bool = True
+    #: How fast (m/s) potential-field robots expect things to come at them; None keeps the
+    #: planner's own default (still obstacles).
+    approach_speed: float | None = FLEET_APPROACH_SPEED
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One tick of the stack: a command per running robot, and the robots it gives up on."""
+
+    actions: dict[str, Command]
+    give_up: list[str] = field(default_factory=list)
+
+
+def robot_generators(seed: int, count: int) -> list[np.random.Generator]:
+    """One generator per robot, split from the episode's seed."""
+    return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(count)]
+
+
+class PlannerStack:
+    """Every robot's pilot, and the rules between them."""
+
+    def __init__(
+        self, env: FleetEnv, options: StackOptions, rngs: Sequence[np.random.Generator]
+    ) -> None:
+        """Build each robot's planners from the scenario (or ``options``)."""
+        sc = env.world.scenario
+        self.ids = list(env.possible_agents)
+        self.options = options
+        self.choices: dict[str, PlannerChoice] = {}
+        self.pilots: dict[str, RobotPilot] = {}
+        bounds = (0.0, 0.0, *sc.floor.size)
+        for robot, rng in zip(env.robot_configs, rngs, strict=True):
+            spec = get_spec(robot.spec)
+            choice = self._choice(robot.planner or sc.planner)
+            self.choices[robot.id] = choice
+            limits = UnicycleLimits.from_spec(spec)
+            planner = make_local_planner(
+                choice.local_planner, limits, env.dt, rng, spec.radius, **choice.local_params
+            )
+            self.pilots[robot.id] = RobotPilot(
+                robot.id, spec, limits, planner, env.world, env.dt,
+                choice.global_planner if options.follow_path else None,
+                dict(choice.global_params), options.planning, options.recover, bounds,
+            )  # fmt: skip
+        self._rule = RightOfWay(TrafficParams(), len(self.ids))
+        self._radii = np.array([p.spec.radius for p in self.pilots.values()])
+        self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
+        self._seen: set[tuple[str, str]] = set()
+        self.deadlocks = 0
+        self._dt = env.dt
+
+    def _choice(self, scenario: PlannerChoice) -> PlannerChoice:
+        """The planners a robot runs: the scenario's, with the options' overrides."""
+        o = self.options
+        local = o.local_planner or scenario.local_planner
+        if o.local_params is not None:
+            params = dict(o.local_params)
+        else:
+            params = dict(scenario.local_params) if o.local_planner is None else {}
+        if local.startswith("apf") and o.approach_speed is not None:
+            params = {"approach_speed": o.approach_speed, **params}
+        glob = o.global_planner or scenario.global_planner
+        gparams = dict(scenario.global_params) if o.global_planner is None else {}
+        return PlannerChoice(glob, local, gparams, params)
+
+    def warm_up(self) -> None:
+        """Load every compiled kernel now, so none compiles inside a timed tick."""
+        grid_search.warm_up()
+        smoothing.warm_up()
+        seen = {(c.local_planner, p.spec.name): p for c, p in
+                zip(self.choices.values(), self.pilots.values(), strict=True)}  # fmt: skip
+        for (name, _), pilot in seen.items():
+            warm_up_local_planner(name, pilot.limits, pilot.spec.radius)
+
+    def mode(self, robot: str) -> str:
+        """What a running robot is doing, for the log."""
+        return self.pilots[robot].mode
+
+    def force(self, robot: str) -> tuple[float, float]:
+        """The robot's local planner's last resultant force."""
+        f = self.pilots[robot].planner.force
+        return (float(f[0]), float(f[1]))
+
+    def begin_tick(self) -> None:
+        """Forget the last tick's planner timings and new paths (the log has read them)."""
+        for p in self.pilots.values():
+            p.timings.clear()
+            p.new_path = False
+
+    def act(self, obs: Mapping[str, dict[str, np.ndarray]], infos: Mapping[str, Any]) -> Decision:
+        """Each observed robot's command for this tick."""
+        self.begin_tick()
+        live = [rid for rid in self.ids if rid in obs]
+        if not live:
+            return Decision({})
+        t = float(infos[live[0]]["time"])
+        poses = {rid: Pose2D(*(float(v) for v in obs[rid]["pose"])) for rid in live}
+        self._find_deadlocks(poses, t)
+        waits = self._waits(obs, poses, t)
+        actions: dict[str, Command] = {}
+        give_up: list[str] = []
+        for rid in live:
+            pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
+            velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
+            goal = (float(o["goal"][0]), float(o["goal"][1]))
+            sensed = Sensed.of(info, int(pilot.spec.lidar.beams))
+            actions[rid] = pilot.act(
+                t, poses[rid], velocity, goal, int(info["task"]), sensed, waits.get(rid, False)
+            )
+            if pilot.gave_up:
+                give_up.append(rid)
+        return Decision(actions, give_up)
+
+    def _waits(
+        self, obs: Mapping[str, dict[str, np.ndarray]], poses: Mapping[str, Pose2D], t: float
+    ) -> dict[str, bool]:
+        """Which observed robots give way this tick (see planners.traffic)."""
+        if not self.options.traffic:
+            return {}
+        n = len(self.ids)
+        xy, yaw, speed = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
+        active = np.zeros(n, dtype=bool)
+        for i, rid in enumerate(self.ids):
+            if rid in poses:
+                p = poses[rid]
+                xy[i], yaw[i], active[i] = (p.x, p.y), p.yaw, True
+                speed[i] = float(obs[rid]["velocity"][0])
+        wait = self._rule.waits(t, self._dt, xy, yaw, self._radii, active, speed, self._accels)
+        return {rid: bool(w) for rid, w in zip(self.ids, wait, strict=True) if rid in poses}
+
+    def _find_deadlocks(self, poses: Mapping[str, Pose2D], t: float) -> None:
+        """Log each new pair of stalled robots next to each other as a deadlock."""
+        for rid, p in poses.items():
+            self.pilots[rid].position = (p.x, p.y)
+        stalled = [rid for rid in self.ids if rid in poses and self.pilots[rid].stalled]
+        for i, a in enumerate(stalled):
+            for b in stalled[i + 1 :]:
+                pa, pb = poses[a], poses[b]
+                gap = math.hypot(pa.x - pb.x, pa.y - pb.y) - (
+                    self.pilots[a].spec.radius + self.pilots[b].spec.radius
+                )
+                pair = (min(a, b), max(a, b))
+                if gap < DEADLOCK_GAP and pair not in self._seen:
+                    self._seen.add(pair)
+                    self.deadlocks += 1
+                    for x, y in ((a, b), (b, a)):
+                        self.pilots[x].emit(EventKind.DEADLOCK, t, {"with": y, "gap_m": gap})
