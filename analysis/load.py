@@ -23,10 +23,11 @@ import numpy as np
 
 from analysis.episode import Episode, LoggedEvent, PlanningCalls, RobotInfo, Trajectory
 from analysis.scene import apply_update, map_shapes
-from runner import log_schema as ls
-from runner.log_reader import CorruptLogError, LogReader, open_log
+from runner.log.errors import CorruptLogError
+from runner.log.reader import LogReader, open_log
+from runner.log.topics import EVENTS, SCENARIO_ATTACHMENT, SCENE, STATE, SUMMARY, TIMING
 
-TOPICS = (ls.SCENE, ls.STATE, ls.EVENTS, ls.TIMING, ls.SUMMARY)
+TOPICS = (SCENE, STATE, EVENTS, TIMING, SUMMARY)
 """What analysis reads; every other topic is skipped without decoding."""
 
 _FIELDS = ("x", "y", "yaw", "v", "omega", "cmd_v", "cmd_omega", "clearance")
@@ -177,7 +178,7 @@ def _infos(path: Path, robots: Any) -> dict[str, RobotInfo]:
 def _scenario_text(reader: LogReader) -> str:
     """The attached scenario YAML, or '' for a log without one."""
     for a in reader.attachments:
-        if a.name == ls.SCENARIO_ATTACHMENT:
+        if a.name == SCENARIO_ATTACHMENT:
             return a.data.decode("utf-8", errors="replace")
     return ""
 
@@ -197,13 +198,13 @@ def load(path: str | Path) -> Episode:
     t_ns = 0
     try:
         for topic, t_ns, msg in reader.messages(TOPICS):
-            if topic == ls.STATE:
+            if topic == STATE:
                 states.add(t_ns, msg)
-            elif topic == ls.TIMING:
+            elif topic == TIMING:
                 calls.add(msg)
-            elif topic == ls.EVENTS:
+            elif topic == EVENTS:
                 raw_events.append((t_ns, msg))
-            elif topic == ls.SCENE:
+            elif topic == SCENE:
                 apply_update(entities, msg)
             else:
                 summary = msg

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from runner.log_schema import WORLD_FRAME
+from runner.log.topics import WORLD_FRAME
 
 
 @dataclass(frozen=True, eq=False)

@@ -2,7 +2,7 @@
 
 Run as ``python bench/analyse.py [--robots 20] [--sizes 125000,250000,500000,1000000]
 [--json PATH] [--regenerate]``. It writes synthetic but valid episode logs with the runner's
-own Recorder and log_schema builders, laid out tick by tick as runner/episode_log.py writes
+own Recorder and runner.log builders, laid out tick by tick as runner/episode_log.py writes
 them (fleet state, /tf, a pose and a local timing per robot every tick, scans at half the
 control rate, plans, events with their /events/log lines, and a closing summary computed by
 planners.episode_metrics from the same samples), cached in bench/results/. Each log is then
@@ -26,8 +26,10 @@ import numpy as np
 from timing import environment, progress, save_json
 
 from planners.episode_metrics import fleet_metrics, robot_metrics
-from runner import log_schema as ls
-from runner.recorder import Recorder
+from runner.log import messages, topics
+from runner.log.metadata import run_metadata
+from runner.log.recorder import Recorder
+from runner.log.scene import initial_scene
 from runner.text_table import render_table
 from worlds.scenario import BoxShape, Pose2D, StaticObstacle
 
@@ -47,7 +49,7 @@ import io, contextlib
 from analysis.load import load
 from analysis.metrics import analyse
 from analysis.report import to_text
-from runner.log_reader import open_log
+from runner.log.reader import open_log
 
 def peak_kb():
     with open("/proc/self/status") as f:
@@ -73,7 +75,7 @@ print(json.dumps({
 READ_ONLY = r"""
 import json, sys, time
 from analysis.load import TOPICS
-from runner.log_reader import open_log
+from runner.log.reader import open_log
 reader = open_log(sys.argv[1])
 t0 = time.perf_counter()
 n = sum(1 for _ in reader.messages(TOPICS))
@@ -125,7 +127,7 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
     modes[-1] = "reached"
     tasks = {r: [[f"t{k}", [1.0, 1.0]] for k in range(1, ticks // TASK_EVERY + 1)] for r in ids}
     events: list[list[tuple[str, dict[str, Any]]]] = [[] for _ in ids]
-    meta = ls.run_metadata(seed, "bench_loop", {}, {"bench": "analyse"})
+    meta = run_metadata(seed, "bench_loop", {}, {"bench": "analyse"})
     meta.update(
         control_dt=repr(DT),
         max_time=repr(ticks * DT),
@@ -133,16 +135,16 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
         robots=json.dumps({r: {"spec": "diffbot", "radius": 0.3, "tasks": tasks[r]} for r in ids}),
     )
     with Recorder(path, overwrite=True) as rec:
-        rec.metadata(ls.METADATA_NAME, meta)
-        rec.attach(ls.SCENARIO_ATTACHMENT, b"name: bench_loop\n", ls.SCENARIO_MEDIA_TYPE)
-        rec.write(ls.SCENE, 0, ls.initial_scene(0, shelves(), {r: (0.3, 0.4) for r in ids}))
+        rec.metadata(topics.METADATA_NAME, meta)
+        rec.attach(topics.SCENARIO_ATTACHMENT, b"name: bench_loop\n", topics.SCENARIO_MEDIA_TYPE)
+        rec.write(topics.SCENE, 0, initial_scene(0, shelves(), {r: (0.3, 0.4) for r in ids}))
         for k in range(ticks):
             t = k * DT
             t_ns = round(t * 1e9)
             rec.write(
-                ls.STATE,
+                topics.STATE,
                 t_ns,
-                ls.fleet_state(
+                messages.fleet_state(
                     t_ns,
                     ids,
                     x=x[k],
@@ -159,19 +161,19 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
                 ),
             )
             frames = {r: (x[k, j], y[k, j], yaw[k, j]) for j, r in enumerate(ids)}
-            rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+            rec.write(topics.TF, t_ns, messages.frame_transforms(t_ns, frames))
             for r in ids:
-                rec.write(ls.pose_topic(r), t_ns, ls.pose_in_frame(t_ns, *frames[r]))
+                rec.write(topics.pose_topic(r), t_ns, messages.pose_in_frame(t_ns, *frames[r]))
             for j, r in enumerate(ids):
                 if (k + j) % 2 == 0:
                     beams = rng.uniform(0.2, 8.0, BEAMS)
-                    rec.write(ls.scan_topic(r), t_ns, ls.laser_scan(t_ns, r, beams))
+                    rec.write(topics.scan_topic(r), t_ns, messages.laser_scan(t_ns, r, beams))
                 happened: list[tuple[str, dict[str, Any]]] = []
                 if k == 0 or (k % TASK_EVERY == 0 and k < ticks - 1):
                     happened.append(("plan", {"reason": "start" if k == 0 else "next_task"}))
                     ahead = np.column_stack([x[k : k + 40, j], y[k : k + 40, j]])
-                    rec.write(ls.path_topic(r), t_ns, ls.poses_in_frame(t_ns, ahead))
-                    rec.write(ls.TIMING, t_ns, ls.timing(t_ns, "global", [r], [0.002]))
+                    rec.write(topics.path_topic(r), t_ns, messages.poses_in_frame(t_ns, ahead))
+                    rec.write(topics.TIMING, t_ns, messages.timing(t_ns, "global", [r], [0.002]))
                 if 0 < k < ticks - 1 and k % TASK_EVERY == 0:
                     happened.append(("task_done", {"task": f"t{k // TASK_EVERY}", "index": 0.0}))
                 if (k + 37 * j) % 997 == 0:
@@ -179,12 +181,14 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
                 if k == ticks - 1:
                     happened.append(("goal_reached", {}))
                 for kind, detail in happened:
-                    msg = ls.event(t_ns, kind, r, x[k, j], y[k, j], detail)
-                    rec.write(ls.EVENTS, t_ns, msg)
-                    rec.write(ls.EVENTS_LOG, t_ns, ls.event_log(msg))
+                    msg = messages.event(t_ns, kind, r, x[k, j], y[k, j], detail)
+                    rec.write(topics.EVENTS, t_ns, msg)
+                    rec.write(topics.EVENTS_LOG, t_ns, messages.event_log(msg))
                 events[j] += happened
                 rec.write(
-                    ls.TIMING, t_ns, ls.timing(t_ns, "local", [r], [rng.uniform(1e-4, 1e-3)])
+                    topics.TIMING,
+                    t_ns,
+                    messages.timing(t_ns, "local", [r], [rng.uniform(1e-4, 1e-3)]),
                 )
         end = (ticks - 1) * DT
         figures = [
@@ -202,7 +206,9 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
         ]
         t_ns = round(end * 1e9)
         rec.write(
-            ls.SUMMARY, t_ns, ls.summary(t_ns, figures, fleet_metrics(figures, end, 0), False)
+            topics.SUMMARY,
+            t_ns,
+            messages.summary(t_ns, figures, fleet_metrics(figures, end, 0), False),
         )
         return rec.stats.messages
 

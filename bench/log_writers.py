@@ -1,7 +1,7 @@
 """Log-writer benchmark: what writing and reading an episode log costs, and what survives SIGKILL.
 
 Run as ``python bench/log_writers.py [--robots 50] [--repeats 5] [--json PATH] [--no-kill]``.
-Realistic messages from ``runner.log_schema`` builders (a FrameTransforms of one transform per
+Realistic messages from ``runner.log`` builders (a FrameTransforms of one transform per
 robot, a PoseInFrame, a 36-beam LaserScan, a fleet state of every robot) are written with
 (a) the ``mcap`` writer and stdlib json, (b) the ``mcap`` writer and orjson, (c) foxglove-sdk's
 typed channels (protobuf) and (c') its generic channels fed our JSON, and through our
@@ -35,9 +35,13 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 from timing import environment, gc_paused, progress, save_json
 
-from runner import log_schema as ls
-from runner.log_reader import open_log
-from runner.recorder import Recorder
+from runner.log.channels import TOPICS, topic_spec
+from runner.log.encoding import encode
+from runner.log.messages import fleet_state, frame_transforms, laser_scan, pose_in_frame
+from runner.log.metadata import run_metadata
+from runner.log.reader import open_log
+from runner.log.recorder import Recorder
+from runner.log.topics import METADATA_NAME, SCHEMA_VERSION, STATE, TF, pose_topic, scan_topic
 from runner.text_table import render_table
 
 try:
@@ -120,14 +124,14 @@ def fleet_values(robots: int, variants: int = VARIANTS) -> list[Values]:
 def build(kind: str, v: Values, t_ns: int) -> dict[str, Any]:
     """Our message dict of one kind, built from a tick's arrays."""
     if kind == "tf":
-        return ls.frame_transforms(t_ns, dict(zip(v.ids, v.xyyaw, strict=True)))
+        return frame_transforms(t_ns, dict(zip(v.ids, v.xyyaw, strict=True)))
     if kind == "pose":
         x, y, yaw = v.xyyaw[0]
-        return ls.pose_in_frame(t_ns, x, y, yaw)
+        return pose_in_frame(t_ns, x, y, yaw)
     if kind == "scan":
-        return ls.laser_scan(t_ns, v.ids[0], v.ranges[0])
+        return laser_scan(t_ns, v.ids[0], v.ranges[0])
     m = v.motion
-    return ls.fleet_state(
+    return fleet_state(
         t_ns,
         v.ids,
         x=v.xyyaw[:, 0],
@@ -147,22 +151,22 @@ def build(kind: str, v: Values, t_ns: int) -> dict[str, Any]:
 def topic(kind: str, v: Values) -> str:
     """The topic a message kind goes to."""
     return {
-        "tf": ls.TF,
-        "pose": ls.pose_topic(v.ids[0]),
-        "scan": ls.scan_topic(v.ids[0]),
-        "state": ls.STATE,
+        "tf": TF,
+        "pose": pose_topic(v.ids[0]),
+        "scan": scan_topic(v.ids[0]),
+        "state": STATE,
     }[kind]
 
 
 def tick_messages(v: Values, tick: int) -> Iterator[tuple[str, dict[str, Any]]]:
     """One control tick of the fleet: /tf, every pose, half the scans (10 Hz lidar), state."""
     t_ns = tick * 50_000_000
-    yield ls.TF, build("tf", v, t_ns)
+    yield TF, build("tf", v, t_ns)
     for rid, (x, y, yaw) in zip(v.ids, v.xyyaw, strict=True):
-        yield ls.pose_topic(rid), ls.pose_in_frame(t_ns, x, y, yaw)
+        yield pose_topic(rid), pose_in_frame(t_ns, x, y, yaw)
     for i in range(tick % 2, len(v.ids), 2):
-        yield ls.scan_topic(v.ids[i]), ls.laser_scan(t_ns, v.ids[i], v.ranges[i])
-    yield ls.STATE, build("state", v, t_ns)
+        yield scan_topic(v.ids[i]), laser_scan(t_ns, v.ids[i], v.ranges[i])
+    yield STATE, build("state", v, t_ns)
 
 
 # --------------------------------------------------------------------------- writers
@@ -185,7 +189,7 @@ def mcap_writer(path: Path, chunk: int = CHUNK) -> tuple[Writer, dict[str, int]]
 def mcap_channel(w: Writer, ids: dict[str, int], name: str) -> int:
     """Register a topic's schema and channel on first use."""
     if name not in ids:
-        spec = ls.topic_spec(name)
+        spec = topic_spec(name)
         key = "schema " + spec.schema_name
         if key not in ids:
             ids[key] = w.register_schema(spec.schema_name, spec.schema_encoding, spec.schema_data)
@@ -208,7 +212,7 @@ def time_recorder(path: Path, msgs: list[tuple[str, Any]], chunk: int = CHUNK) -
     """Seconds inside Recorder.write for every message."""
     path.unlink(missing_ok=True)
     with Recorder(path, chunk_size=chunk) as rec:
-        rec.metadata(ls.METADATA_NAME, ls.run_metadata(SEED, "bench", {}))
+        rec.metadata(METADATA_NAME, run_metadata(SEED, "bench", {}))
         start = time.perf_counter()
         for i, (name, msg) in enumerate(msgs):
             rec.write(name, i * 50_000_000, msg)
@@ -284,8 +288,8 @@ def time_sdk_typed(path: Path, kind: str, values: list[Values], n: int) -> float
     ctx = Context()
     writer = foxglove.open_mcap(path, context=ctx, writer_options=sdk_options())
     if kind == "state":
-        spec = ls.TOPICS[ls.STATE]
-        ch = foxglove.Channel(ls.STATE, schema=json.loads(spec.schema_data), context=ctx)
+        spec = TOPICS[STATE]
+        ch = foxglove.Channel(STATE, schema=json.loads(spec.schema_data), context=ctx)
     else:
         ch = getattr(fc, SDK_CHANNELS[kind])(topic(kind, values[0]), context=ctx)
     start = time.perf_counter()
@@ -308,12 +312,12 @@ def time_sdk_raw(path: Path, msgs: list[tuple[str, Any]]) -> float:
     for i, (name, msg) in enumerate(msgs):
         ch = chans.get(name)
         if ch is None:
-            spec = ls.topic_spec(name)
+            spec = topic_spec(name)
             schema = Schema(name=spec.schema_name, encoding="jsonschema", data=spec.schema_data)
             ch = chans[name] = foxglove.Channel(
                 name, schema=schema, message_encoding="json", context=ctx
             )
-        ch.log(ls.encode(msg), log_time=i * 50_000_000)
+        ch.log(encode(msg), log_time=i * 50_000_000)
     took = time.perf_counter() - start
     writer.close()
     return took
@@ -324,7 +328,7 @@ def measure_kind(report: Report, kind: str, values: list[Values], repeats: int, 
     n = {"tf": 400, "pose": 4000, "scan": 2000, "state": 400}[kind]
     progress(f"writing {n} x {kind}")
     msgs = [(topic(kind, values[0]), build(kind, values[i % VARIANTS], i)) for i in range(n)]
-    size = statistics.mean(len(ls.encode(m)) for _, m in msgs)
+    size = statistics.mean(len(encode(m)) for _, m in msgs)
 
     def build_all() -> float:
         start = time.perf_counter()
@@ -372,7 +376,7 @@ def measure_tick(report: Report, values: list[Values], repeats: int, tmp: Path) 
     progress(f"{ticks} full ticks through the recorder")
     us = _timed(run, repeats) / ticks * 1e6
     per_tick = sum(1 for _ in tick_messages(values[0], 0))
-    raw = sum(len(ls.encode(m)) for _, m in tick_messages(values[0], 0))
+    raw = sum(len(encode(m)) for _, m in tick_messages(values[0], 0))
     report.tick = {
         "messages_per_tick": per_tick,
         "json_bytes_per_tick": raw,
@@ -437,7 +441,7 @@ def measure_reads(report: Report, tmp: Path) -> None:
 
     def ours_state() -> float:
         start = time.perf_counter()
-        for _ in open_log(path).messages([ls.STATE]):
+        for _ in open_log(path).messages([STATE]):
             pass
         return time.perf_counter() - start
 
@@ -446,8 +450,8 @@ def measure_reads(report: Report, tmp: Path) -> None:
     runs = [("mcap make_reader + json.loads", mcap_decode(json.loads), count)]
     if orjson is not None:
         runs.append(("mcap make_reader + orjson.loads", mcap_decode(orjson.loads), count))
-    runs.append(("log_reader.messages()", ours, count))
-    runs.append(("log_reader.messages([/aisle/state])", ours_state, 400))
+    runs.append(("reader.messages()", ours, count))
+    runs.append(("reader.messages([/aisle/state])", ours_state, 400))
     for name, run, n in runs:
         progress(f"reading: {name}")
         took = _timed(run, 3)
@@ -494,7 +498,7 @@ def kill_child_writer(writer: str, path: str, chunk: int) -> Callable[[str, int,
         w, ids = mcap_writer(Path(path), chunk)
 
         def add(name: str, t: int, msg: Any) -> None:
-            w.add_message(mcap_channel(w, ids, name), t, ls.encode(msg), t)
+            w.add_message(mcap_channel(w, ids, name), t, encode(msg), t)
 
         return add
     ctx = Context()
@@ -503,12 +507,12 @@ def kill_child_writer(writer: str, path: str, chunk: int) -> Callable[[str, int,
 
     def log(name: str, t: int, msg: Any) -> None:
         if name not in chans:
-            spec = ls.topic_spec(name)
+            spec = topic_spec(name)
             schema = Schema(name=spec.schema_name, encoding="jsonschema", data=spec.schema_data)
             chans[name] = foxglove.Channel(
                 name, schema=schema, message_encoding="json", context=ctx
             )
-        chans[name].log(ls.encode(msg), log_time=t)
+        chans[name].log(encode(msg), log_time=t)
 
     return log
 
@@ -601,7 +605,7 @@ def measure_checks(report: Report, values: list[Values], tmp: Path) -> None:
     def rec(path: Path) -> None:
         path.unlink(missing_ok=True)
         with Recorder(path) as r:
-            r.metadata("aisle", {"schema_version": ls.SCHEMA_VERSION})
+            r.metadata("aisle", {"schema_version": SCHEMA_VERSION})
             r.attach("scenario.yaml", b"name: x\n", "application/yaml")
             for (name, msg), t in zip(msgs, times, strict=True):
                 r.write(name, t, msg)
@@ -610,17 +614,17 @@ def measure_checks(report: Report, values: list[Values], tmp: Path) -> None:
         path.unlink(missing_ok=True)
         ctx = Context()
         w = foxglove.open_mcap(path, context=ctx, writer_options=sdk_options())
-        w.write_metadata("aisle", {"schema_version": ls.SCHEMA_VERSION})
+        w.write_metadata("aisle", {"schema_version": SCHEMA_VERSION})
         w.attach(log_time=0, create_time=0, name="scenario.yaml", media_type="x", data=b"n")
         chans: dict[str, Any] = {}
         for (name, msg), t in zip(msgs, times, strict=True):
             if name not in chans:
-                spec = ls.topic_spec(name)
+                spec = topic_spec(name)
                 schema = Schema(name=spec.schema_name, encoding="jsonschema", data=spec.schema_data)
                 chans[name] = foxglove.Channel(
                     name, schema=schema, message_encoding="json", context=ctx
                 )
-            chans[name].log(ls.encode(msg), log_time=t)
+            chans[name].log(encode(msg), log_time=t)
         w.close()
 
     makers = [("recorder", rec)] + ([("foxglove-sdk", sdk)] if foxglove is not None else [])

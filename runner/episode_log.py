@@ -16,9 +16,11 @@ from types import TracebackType
 
 from planners.episode_metrics import FleetMetrics, RobotMetrics
 from robots.lidar import Scan
-from runner import log_schema as ls
 from runner.agent import RobotAgent
-from runner.recorder import Recorder
+from runner.log import messages, topics
+from runner.log.metadata import run_metadata
+from runner.log.recorder import Recorder
+from runner.log.scene import initial_scene, scene_update
 from worlds.scenario import PlannerChoice, Pose2D
 from worlds.world import World
 
@@ -57,7 +59,7 @@ class EpisodeLog:
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
-        meta = ls.run_metadata(seed, world.scenario.name, planners)
+        meta = run_metadata(seed, world.scenario.name, planners)
         meta.update(
             control_dt=repr(dt),
             max_time=repr(float(max_time)),
@@ -73,10 +75,12 @@ class EpisodeLog:
                 }
             ),
         )
-        self._rec.metadata(ls.METADATA_NAME, meta)
+        self._rec.metadata(topics.METADATA_NAME, meta)
         if scenario_text:
             self._rec.attach(
-                ls.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), ls.SCENARIO_MEDIA_TYPE
+                topics.SCENARIO_ATTACHMENT,
+                scenario_text.encode("utf-8"),
+                topics.SCENARIO_MEDIA_TYPE,
             )
 
     def __enter__(self) -> EpisodeLog:
@@ -112,22 +116,22 @@ class EpisodeLog:
             return
         w = self._world
         robots = {a.id: (a.spec.radius, a.spec.height) for a in self._agents}
-        scene = ls.initial_scene(0, w.scenario.obstacles, robots, w.scenario.moving, w.meshes)
-        self._rec.write(ls.SCENE, 0, scene)
+        scene = initial_scene(0, w.scenario.obstacles, robots, w.scenario.moving, w.meshes)
+        self._rec.write(topics.SCENE, 0, scene)
         self.tick(0.0, movers, clearance)
 
     def left(self, t: float, robot_ids: Sequence[str]) -> None:
         """Robots that left the floor disappear from the 3-D scene."""
         if self._rec is not None and robot_ids:
             t_ns = ns(t)
-            self._rec.write(ls.SCENE, t_ns, ls.scene_update(t_ns, deleted_ids=list(robot_ids)))
+            self._rec.write(topics.SCENE, t_ns, scene_update(t_ns, deleted_ids=list(robot_ids)))
 
     def scan(self, t: float, agent: RobotAgent, scan: Scan) -> None:
         """One robot's lidar sweep, in its own frame."""
         if self._rec is not None:
             t_ns = ns(t)
-            msg = ls.laser_scan(t_ns, agent.id, scan.ranges, float(scan.angles[0]))
-            self._rec.write(ls.scan_topic(agent.id), t_ns, msg)
+            msg = messages.laser_scan(t_ns, agent.id, scan.ranges, float(scan.angles[0]))
+            self._rec.write(topics.scan_topic(agent.id), t_ns, msg)
 
     def tick(self, t: float, movers: Mapping[str, Pose2D], clearance: Sequence[float]) -> None:
         """The fleet state, transforms and poses at ``t``, and whatever the agents queued."""
@@ -138,7 +142,7 @@ class EpisodeLog:
                 a.new_path = False
             return
         rec, t_ns, agents = self._rec, ns(t), self._agents
-        state = ls.fleet_state(
+        state = messages.fleet_state(
             t_ns,
             self._ids,
             x=[a.pose.x for a in agents],
@@ -157,29 +161,29 @@ class EpisodeLog:
             obstacle_y=[p.y for p in movers.values()],
             obstacle_yaw=[p.yaw for p in movers.values()],
         )
-        rec.write(ls.STATE, t_ns, state)
+        rec.write(topics.STATE, t_ns, state)
         if (self.ticks - 1) % self._view_every == 0:
             frames = {a.id: (a.pose.x, a.pose.y, a.pose.yaw) for a in agents}
             frames.update({name: (p.x, p.y, p.yaw) for name, p in movers.items()})
-            rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+            rec.write(topics.TF, t_ns, messages.frame_transforms(t_ns, frames))
             for a in agents:
-                pose = ls.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
-                rec.write(ls.pose_topic(a.id), t_ns, pose)
+                pose = messages.pose_in_frame(t_ns, a.pose.x, a.pose.y, a.pose.yaw)
+                rec.write(topics.pose_topic(a.id), t_ns, pose)
         for a in agents:
             if a.new_path and a.path is not None:
-                rec.write(ls.path_topic(a.id), t_ns, ls.poses_in_frame(t_ns, a.path))
+                rec.write(topics.path_topic(a.id), t_ns, messages.poses_in_frame(t_ns, a.path))
                 a.new_path = False
             for e in a.events[a.logged_events :]:
                 e_ns = ns(e.time)
-                msg = ls.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
-                rec.write(ls.EVENTS, e_ns, msg)
-                rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
+                msg = messages.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
+                rec.write(topics.EVENTS, e_ns, msg)
+                rec.write(topics.EVENTS_LOG, e_ns, messages.event_log(msg))
             a.logged_events = len(a.events)
-        for kind in ls.TIMING_KINDS:
+        for kind in topics.TIMING_KINDS:
             calls = [(a.id, sec) for a in agents for k, sec in a.timings if k == kind]
             if calls:
                 robots, seconds = zip(*calls, strict=True)
-                rec.write(ls.TIMING, t_ns, ls.timing(t_ns, kind, robots, seconds))
+                rec.write(topics.TIMING, t_ns, messages.timing(t_ns, kind, robots, seconds))
         for a in agents:
             a.timings.clear()
 
@@ -189,4 +193,6 @@ class EpisodeLog:
         """The episode summary, as the runner measured it live."""
         if self._rec is not None:
             t_ns = ns(t)
-            self._rec.write(ls.SUMMARY, t_ns, ls.summary(t_ns, robots, fleet, interrupted))
+            self._rec.write(
+                topics.SUMMARY, t_ns, messages.summary(t_ns, robots, fleet, interrupted)
+            )

@@ -16,9 +16,21 @@ from analysis.load import load, tick_times
 from analysis.metrics import RUNNING, analyse, deadlocks, outcome
 from analysis.scene import box_corners
 from planners.metrics import smoothness
-from runner import log_schema as ls
-from runner.log_reader import CorruptLogError, ForeignLogError, LogError
-from runner.recorder import Recorder
+from runner.log.errors import CorruptLogError, ForeignLogError, LogError
+from runner.log.messages import event, fleet_state, pose_in_frame, timing
+from runner.log.metadata import run_metadata
+from runner.log.recorder import Recorder
+from runner.log.scene import initial_scene
+from runner.log.topics import (
+    EVENTS,
+    METADATA_NAME,
+    SCENARIO_ATTACHMENT,
+    SCENARIO_MEDIA_TYPE,
+    SCENE,
+    STATE,
+    TIMING,
+    pose_topic,
+)
 from worlds.errors import AisleError
 from worlds.scenario import (
     BoxShape,
@@ -83,7 +95,7 @@ def write_handmade(path: Path, ticks: int = TICKS, full_metadata: bool = True) -
     """Three robots: r1 drives a square and arrives, r2 collides, r3 waits and times out."""
     events = handmade_events()
     with Recorder(path, chunk_size=4096) as rec:
-        meta = ls.run_metadata(11, "handmade", {}, {"mcap": "1"})
+        meta = run_metadata(11, "handmade", {}, {"mcap": "1"})
         if full_metadata:
             tasks = {
                 "r1": [["a", [2, 0]], ["b", [0, 2]]],
@@ -98,9 +110,9 @@ def write_handmade(path: Path, ticks: int = TICKS, full_metadata: bool = True) -
                     {r: {"spec": "diffbot", "radius": 0.3, "tasks": t} for r, t in tasks.items()}
                 ),
             )
-        rec.metadata(ls.METADATA_NAME, meta)
-        rec.attach(ls.SCENARIO_ATTACHMENT, b"name: handmade\n", ls.SCENARIO_MEDIA_TYPE)
-        rec.write(ls.SCENE, 0, ls.initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING))
+        rec.metadata(METADATA_NAME, meta)
+        rec.attach(SCENARIO_ATTACHMENT, b"name: handmade\n", SCENARIO_MEDIA_TYPE)
+        rec.write(SCENE, 0, initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING))
         for k in range(ticks):
             t = tick_ns(k)
             x1, y1 = square(k) if k <= 80 else (5.0, 5.0)  # after its end r1 is not tracked
@@ -110,7 +122,7 @@ def write_handmade(path: Path, ticks: int = TICKS, full_metadata: bool = True) -
                 "apf" if k < 30 else "collided",
                 "apf" if k < 100 else "timeout",
             ]
-            state = ls.fleet_state(
+            state = fleet_state(
                 t,
                 IDS,
                 x=[x1, x2, 8.0],
@@ -125,16 +137,16 @@ def write_handmade(path: Path, ticks: int = TICKS, full_metadata: bool = True) -
                 force_y=[0.0] * 3,
                 clearance=[r1_clearance(k), 0.4, 2.0],
             )
-            rec.write(ls.STATE, t, state)
-            rec.write(ls.pose_topic("r1"), t, ls.pose_in_frame(t, x1, y1, 0.0))
+            rec.write(STATE, t, state)
+            rec.write(pose_topic("r1"), t, pose_in_frame(t, x1, y1, 0.0))
             for kind, robot, detail in events.get(k, []):
                 pos = {"r1": (x1, y1), "r2": (x2, 5.0), "r3": (8.0, 8.0)}[robot]
-                rec.write(ls.EVENTS, t, ls.event(t, kind, robot, *pos, detail))
+                rec.write(EVENTS, t, event(t, kind, robot, *pos, detail))
             if k == 0:
-                rec.write(ls.TIMING, t, ls.timing(t, "global", ["r1"] * 3, [0.1, 0.3, 0.2]))
+                rec.write(TIMING, t, timing(t, "global", ["r1"] * 3, [0.1, 0.3, 0.2]))
             if 1 <= k <= 50:
                 ms = [2 * (k - 1) + j + 1 for j in range(2)]  # 1 .. 100 ms over the run
-                rec.write(ls.TIMING, t, ls.timing(t, "local", ["r1", "r1"], [v / 1000 for v in ms]))
+                rec.write(TIMING, t, timing(t, "local", ["r1", "r1"], [v / 1000 for v in ms]))
 
 
 @pytest.fixture(scope="module")
@@ -314,8 +326,8 @@ def test_bad_files_raise_one_line_naming_the_file(tmp_path: Path, handmade: Path
 def test_malformed_state_is_a_corrupt_log(tmp_path: Path) -> None:
     path = tmp_path / "odd.mcap"
     with Recorder(path) as rec:
-        rec.metadata(ls.METADATA_NAME, ls.run_metadata(1, "odd", {}, {}))
-        msg = ls.fleet_state(
+        rec.metadata(METADATA_NAME, run_metadata(1, "odd", {}, {}))
+        msg = fleet_state(
             0,
             ["a"],
             x=[0],
@@ -330,7 +342,7 @@ def test_malformed_state_is_a_corrupt_log(tmp_path: Path) -> None:
             force_y=[0],
             clearance=[1],
         )
-        rec.write(ls.STATE, 0, msg)
-        rec.write(ls.STATE, 50_000_000, {**msg, "x": [0.0, 1.0]})
+        rec.write(STATE, 0, msg)
+        rec.write(STATE, 50_000_000, {**msg, "x": [0.0, 1.0]})
     with pytest.raises(CorruptLogError, match=r"odd\.mcap.*2 x values for 1 robots"):
         load(path)

@@ -14,10 +14,10 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from runner import log_schema as ls
 from runner.cli import main
 from runner.episode import EpisodeOptions, EpisodeResult, _agents, run_episode
-from runner.log_reader import open_log
+from runner.log import topics
+from runner.log.reader import open_log
 from runner.scenarios import load, resolve, shipped_scenarios
 
 HEAD_ON = """
@@ -63,19 +63,21 @@ def test_every_topic_reads_back_with_the_mcap_reader_and_decodes(small_run):
             json.loads(message.data)
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
         attachments = list(reader.iter_attachments())
-    assert schemas[ls.TF] == "foxglove.FrameTransforms"
-    assert schemas[ls.SCENE] == "foxglove.SceneUpdate"
-    assert schemas[ls.pose_topic("r1")] == "foxglove.PoseInFrame"
-    assert schemas[ls.path_topic("r1")] == "foxglove.PosesInFrame"
-    assert schemas[ls.scan_topic("r1")] == "foxglove.LaserScan"
-    assert schemas[ls.EVENTS_LOG] == "foxglove.Log"
+    assert schemas[topics.TF] == "foxglove.FrameTransforms"
+    assert schemas[topics.SCENE] == "foxglove.SceneUpdate"
+    assert schemas[topics.pose_topic("r1")] == "foxglove.PoseInFrame"
+    assert schemas[topics.path_topic("r1")] == "foxglove.PosesInFrame"
+    assert schemas[topics.scan_topic("r1")] == "foxglove.LaserScan"
+    assert schemas[topics.EVENTS_LOG] == "foxglove.Log"
     ticks = result.ticks + 1  # the first state is at t = 0
-    assert counts[ls.STATE] == ticks
-    assert counts[ls.TF] == counts[ls.pose_topic("r1")] == (ticks + 1) // 2  # the 10 Hz view
-    assert counts[ls.SUMMARY] == 1 and counts[ls.SCENE] == 1
-    assert counts[ls.EVENTS] == counts[ls.EVENTS_LOG] > 0
+    assert counts[topics.STATE] == ticks
+    assert (
+        counts[topics.TF] == counts[topics.pose_topic("r1")] == (ticks + 1) // 2
+    )  # the 10 Hz view
+    assert counts[topics.SUMMARY] == 1 and counts[topics.SCENE] == 1
+    assert counts[topics.EVENTS] == counts[topics.EVENTS_LOG] > 0
     assert sum(counts.values()) == result.messages
-    assert [a.name for a in attachments] == [ls.SCENARIO_ATTACHMENT]
+    assert [a.name for a in attachments] == [topics.SCENARIO_ATTACHMENT]
     assert b"warehouse_small" in attachments[0].data
 
 
@@ -84,13 +86,13 @@ def test_log_time_is_sim_time_and_the_summary_matches_the_result(small_run):
     log = open_log(out)
     assert not log.truncated
     assert log.run["seed"] == "7" and log.run["scenario"] == "warehouse_small"
-    states = [m for m in log.messages([ls.STATE])]
+    states = [m for m in log.messages([topics.STATE])]
     dt = float(log.run["control_dt"])
     assert [m.log_time_ns for m in states[:3]] == [0, round(dt * 1e9), round(2 * dt * 1e9)]
-    (summary,) = [m.message for m in log.messages([ls.SUMMARY])]
+    (summary,) = [m.message for m in log.messages([topics.SUMMARY])]
     assert [r["outcome"] for r in summary["robots"]] == ["reached"] * 3
     assert summary["robots"][0]["length_m"] == pytest.approx(result.robots[0].length_m)
-    kinds = [m.message["kind"] for m in log.messages([ls.EVENTS])]
+    kinds = [m.message["kind"] for m in log.messages([topics.EVENTS])]
     assert kinds.count("task_done") == 6 and kinds.count("goal_reached") == 3
 
 
@@ -99,7 +101,7 @@ def _content(path: Path) -> str:
     digest = hashlib.sha256()
     with path.open("rb") as f:
         for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
-            if channel.topic != ls.TIMING:
+            if channel.topic != topics.TIMING:
                 digest.update(channel.topic.encode() + message.log_time.to_bytes(8, "little"))
                 digest.update(message.data)
     return digest.hexdigest()
@@ -132,7 +134,7 @@ def test_an_injected_collision_is_detected_and_logged(tmp_path):
     assert [r.outcome for r in result.robots] == ["collided", "collided"]
     assert result.fleet.collisions == 2 and not result.success
     assert all(r.min_clearance_m <= 0 for r in result.robots)
-    events = [m.message for m in open_log(out).messages([ls.EVENTS])]
+    events = [m.message for m in open_log(out).messages([topics.EVENTS])]
     hits = {(e["robot"], e["detail"]["with"]) for e in events if e["kind"] == "collision"}
     assert hits == {("a", "b"), ("b", "a")}
     (met,) = {e["time"] for e in events if e["kind"] == "collision"}
@@ -209,7 +211,7 @@ def test_a_run_killed_with_sigkill_leaves_every_complete_chunk_readable(tmp_path
     proc.wait(timeout=30)
     log = open_log(out)
     assert log.truncated
-    states = [m.log_time_ns for m in log.messages([ls.STATE])]
+    states = [m.log_time_ns for m in log.messages([topics.STATE])]
     assert len(states) > 20 and states == sorted(states)
     assert log.last_log_time_ns >= states[-1]
 
@@ -224,7 +226,7 @@ def test_a_run_stopped_with_ctrl_c_still_finishes_its_log(tmp_path):
     assert b"interrupted" in stdout
     log = open_log(out)
     assert not log.truncated
-    (summary,) = [m.message for m in log.messages([ls.SUMMARY])]
+    (summary,) = [m.message for m in log.messages([topics.SUMMARY])]
     assert summary["interrupted"] is True
 
 
@@ -248,7 +250,7 @@ def test_robots_that_leave_free_their_station_for_the_next(tmp_path, on_done):
     result = run_episode(load(scenario), EpisodeOptions(), out, text)
     outcomes = [r.outcome for r in result.robots]
     assert result.fleet.collisions == 0
-    scenes = [m.message for m in open_log(out).messages([ls.SCENE])]
+    scenes = [m.message for m in open_log(out).messages([topics.SCENE])]
     if on_done == "leave":
         assert outcomes == ["reached", "reached"]
         deleted = [d["id"] for s in scenes[1:] for d in s["deletions"]]

@@ -1,4 +1,4 @@
-"""log_reader: streaming in file order, cut-off logs, damage, foreign files, flat memory."""
+"""runner.log.reader: streaming in file order, cut-off logs, damage, foreign files, flat memory."""
 
 from __future__ import annotations
 
@@ -15,9 +15,19 @@ from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import Writer
 
-from runner import log_schema as ls
-from runner.log_reader import CorruptLogError, ForeignLogError, LogError, open_log
-from runner.recorder import Recorder
+from runner.log.errors import CorruptLogError, ForeignLogError, LogError
+from runner.log.messages import event, fleet_state, pose_in_frame
+from runner.log.metadata import run_metadata
+from runner.log.reader import open_log
+from runner.log.recorder import Recorder
+from runner.log.topics import (
+    EVENTS,
+    METADATA_NAME,
+    SCENARIO_ATTACHMENT,
+    SCENARIO_MEDIA_TYPE,
+    STATE,
+    pose_topic,
+)
 from worlds.errors import AisleError
 
 MS = 1_000_000
@@ -29,7 +39,7 @@ def state(i: int, ids: list[str]) -> dict[str, Any]:
     n = len(ids)
     xs = np.arange(n) + 0.01 * i
     values = {k: np.full(n, 0.1 * i) for k in ("v", "omega", "cmd_v", "cmd_omega")}
-    return ls.fleet_state(
+    return fleet_state(
         i * 50 * MS, ids, x=xs, y=np.ones(n), yaw=np.zeros(n), mode=["apf"] * n,
         force_x=np.zeros(n), force_y=np.zeros(n), clearance=np.full(n, 0.5), **values,
     )  # fmt: skip
@@ -39,13 +49,10 @@ def tick(i: int, ids: list[str] = IDS) -> list[tuple[str, int, dict[str, Any]]]:
     """One control tick: poses, the fleet state, and an event every 25th tick."""
     t = i * 50 * MS
     xs = np.arange(len(ids)) + 0.01 * i
-    out = [
-        (ls.pose_topic(r), t, ls.pose_in_frame(t, x, 1.0, 0.1))
-        for r, x in zip(ids, xs, strict=True)
-    ]
-    out.append((ls.STATE, t, state(i, ids)))
+    out = [(pose_topic(r), t, pose_in_frame(t, x, 1.0, 0.1)) for r, x in zip(ids, xs, strict=True)]
+    out.append((STATE, t, state(i, ids)))
     if i % 25 == 0:
-        out.append((ls.EVENTS, t, ls.event(t, "replan", "r1", float(i), 0.0, {"tick": i})))
+        out.append((EVENTS, t, event(t, "replan", "r1", float(i), 0.0, {"tick": i})))
     return out
 
 
@@ -53,8 +60,8 @@ def write_log(path: Path, ticks: int, chunk_size: int = 2048, ids: list[str] = I
     """A finished log of ``ticks`` ticks; returns what was written, in order."""
     sent = [m for i in range(ticks) for m in tick(i, ids)]
     with Recorder(path, chunk_size=chunk_size) as rec:
-        rec.metadata(ls.METADATA_NAME, ls.run_metadata(3, "reader", {}, {}))
-        rec.attach(ls.SCENARIO_ATTACHMENT, b"name: reader\n", ls.SCENARIO_MEDIA_TYPE)
+        rec.metadata(METADATA_NAME, run_metadata(3, "reader", {}, {}))
+        rec.attach(SCENARIO_ATTACHMENT, b"name: reader\n", SCENARIO_MEDIA_TYPE)
         for topic, t, msg in sent:
             rec.write(topic, t, msg)
     return sent
@@ -77,10 +84,10 @@ def test_messages_stream_in_file_order_and_filter_by_topic(tmp_path: Path) -> No
     assert reader.last_log_time_ns == 199 * 50 * MS
     got = [tuple(m) for m in reader.messages()]
     assert got == [tuple(m) for m in sent] == independent(path)
-    for topics in ([ls.EVENTS], [ls.STATE, ls.pose_topic("r2")], ["/not/there"]):
+    for topics in ([EVENTS], [STATE, pose_topic("r2")], ["/not/there"]):
         want = [m for m in got if m[0] in topics]
         assert [tuple(m) for m in reader.messages(topics)] == want == independent(path, topics)
-    assert len(want := [m for m in got if m[0] == ls.EVENTS]) == 8 and want[1][2]["detail"] == {
+    assert len(want := [m for m in got if m[0] == EVENTS]) == 8 and want[1][2]["detail"] == {
         "tick": 25
     }
 
@@ -116,8 +123,8 @@ def test_a_cut_log_yields_every_complete_chunk_and_stops_cleanly(tmp_path: Path)
         expect = sent[: max([n for end, n in ends if end <= cut], default=0)]
         assert reader.last_log_time_ns == (expect[-1][1] if expect else None)
         assert [tuple(m) for m in reader.messages()] == [tuple(m) for m in expect], cut
-        events = [tuple(m) for m in expect if m[0] == ls.EVENTS]
-        assert [tuple(m) for m in reader.messages([ls.EVENTS])] == events
+        events = [tuple(m) for m in expect if m[0] == EVENTS]
+        assert [tuple(m) for m in reader.messages([EVENTS])] == events
         assert reader.run["scenario"] == "reader"
         assert reader.attachment("scenario.yaml") == b"name: reader\n"
 
@@ -203,7 +210,7 @@ def test_foreign_and_missing_files_raise_one_clear_error(tmp_path: Path) -> None
 
     future = tmp_path / "future.mcap"
     with Recorder(future) as rec:
-        rec.metadata(ls.METADATA_NAME, {"schema_version": "99"})
+        rec.metadata(METADATA_NAME, {"schema_version": "99"})
     with pytest.raises(LogError, match="schema version '99'"):
         open_log(future)
 
@@ -212,9 +219,9 @@ def test_reading_streams_with_flat_memory(tmp_path: Path) -> None:
     path = tmp_path / "big.mcap"
     ids = [f"r{i:02d}" for i in range(50)]
     with Recorder(path, chunk_size=128 * 1024) as rec:
-        rec.metadata(ls.METADATA_NAME, ls.run_metadata(3, "big", {}, {}))
+        rec.metadata(METADATA_NAME, run_metadata(3, "big", {}, {}))
         for i in range(1500):
-            rec.write(ls.STATE, i * 50 * MS, state(i, ids))
+            rec.write(STATE, i * 50 * MS, state(i, ids))
         json_bytes = rec.stats.message_bytes
     assert json_bytes > 6_000_000
 

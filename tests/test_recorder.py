@@ -1,4 +1,4 @@
-"""Recorder and log_schema: every topic read back by mcap's own reader, kills, interrupts, paths."""
+"""Recorder and message builders: every topic read back by mcap's own reader, kills, interrupts."""
 
 from __future__ import annotations
 
@@ -18,9 +18,26 @@ from mcap.reader import make_reader
 from mcap.writer import MCAP0_MAGIC, Writer
 
 from planners.episode_metrics import fleet_metrics, robot_metrics
-from runner import log_schema as ls
-from runner.log_reader import open_log
-from runner.recorder import Recorder
+from runner.log import topics
+from runner.log.channels import TOPICS, topic_spec
+from runner.log.encoding import encode
+from runner.log.messages import (
+    event,
+    event_log,
+    fleet_state,
+    frame_transforms,
+    laser_scan,
+    pose_in_frame,
+    poses_in_frame,
+    scan_ranges,
+    summary,
+    timing,
+)
+from runner.log.metadata import run_metadata
+from runner.log.reader import open_log
+from runner.log.recorder import Recorder
+from runner.log.scene import initial_scene
+from runner.log.values import stamp
 from worlds.errors import AisleError
 from worlds.scenario import (
     BoxShape,
@@ -45,7 +62,7 @@ MOVING = (MovingObstacle("walker", CylinderShape(0.3, 1.7), ((0.0, 0.0), (4.0, 0
 def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
     """One message of every topic kind, at distinct simulation times."""
     ids = ["r1", "r2"]
-    state = ls.fleet_state(
+    state = fleet_state(
         100 * MS,
         ids,
         x=np.array([1.0, 2.5]),
@@ -64,29 +81,29 @@ def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
         obstacle_y=[0.0],
         obstacle_yaw=[0.0],
     )
-    evt = ls.event(150 * MS, "local_minimum", "r2", 2.5, -1.25, {"force": np.float64(0.01)})
+    evt = event(150 * MS, "local_minimum", "r2", 2.5, -1.25, {"force": np.float64(0.01)})
     square = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]], dtype=float)
     outcome = robot_metrics("r1", "reached", square, 40.05, [40.05], 1, np.array([0.31]), [])
     stuck = robot_metrics("r2", "stuck", square[:2], 4.0, [], 2, np.array([]), [("collision", {})])
     fleet = fleet_metrics([outcome, stuck], 40.05, 0)
     return [
-        (ls.SCENE, 0, ls.initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)),
+        (topics.SCENE, 0, initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)),
         (
-            ls.TF,
+            topics.TF,
             50 * MS,
-            ls.frame_transforms(50 * MS, {"r1": (1.0, 0.5, 0.1), "walker": (2, 0, 0)}),
+            frame_transforms(50 * MS, {"r1": (1.0, 0.5, 0.1), "walker": (2, 0, 0)}),
         ),
-        (ls.pose_topic("r1"), 50 * MS, ls.pose_in_frame(50 * MS, 1.0, 0.5, 0.1)),
-        (ls.path_topic("r1"), 60 * MS, ls.poses_in_frame(60 * MS, [(1, 0.5), (2, 0.5), (2, 3)])),
-        (ls.scan_topic("r1"), 100 * MS, ls.laser_scan(100 * MS, "r1", [1.5, math.inf, 0.75, 2.0])),
-        (ls.STATE, 100 * MS, state),
-        (ls.EVENTS, 150 * MS, evt),
-        (ls.EVENTS_LOG, 150 * MS, ls.event_log(evt)),
-        (ls.TIMING, 150 * MS, ls.timing(150 * MS, "local", ["r2"], [0.0012])),
+        (topics.pose_topic("r1"), 50 * MS, pose_in_frame(50 * MS, 1.0, 0.5, 0.1)),
+        (topics.path_topic("r1"), 60 * MS, poses_in_frame(60 * MS, [(1, 0.5), (2, 0.5), (2, 3)])),
+        (topics.scan_topic("r1"), 100 * MS, laser_scan(100 * MS, "r1", [1.5, math.inf, 0.75, 2.0])),
+        (topics.STATE, 100 * MS, state),
+        (topics.EVENTS, 150 * MS, evt),
+        (topics.EVENTS_LOG, 150 * MS, event_log(evt)),
+        (topics.TIMING, 150 * MS, timing(150 * MS, "local", ["r2"], [0.0012])),
         (
-            ls.SUMMARY,
+            topics.SUMMARY,
             2 * 10**9,
-            ls.summary(2 * 10**9, [outcome, stuck], fleet, False),
+            summary(2 * 10**9, [outcome, stuck], fleet, False),
         ),
     ]
 
@@ -95,8 +112,8 @@ def record(path: Path, messages: list[tuple[str, int, dict[str, Any]]], **kw: An
     """A finished log of ``messages`` with Aisle's metadata and the scenario attachment."""
     with Recorder(path, **kw) as rec:
         planners = {"r1": PlannerChoice(global_params={"w": 1.5})}
-        rec.metadata(ls.METADATA_NAME, ls.run_metadata(7, "demo", planners, {"mcap": "1"}))
-        rec.attach(ls.SCENARIO_ATTACHMENT, b"name: demo\n", ls.SCENARIO_MEDIA_TYPE)
+        rec.metadata(topics.METADATA_NAME, run_metadata(7, "demo", planners, {"mcap": "1"}))
+        rec.attach(topics.SCENARIO_ATTACHMENT, b"name: demo\n", topics.SCENARIO_MEDIA_TYPE)
         for topic, t, msg in messages:
             rec.write(topic, t, msg)
 
@@ -147,7 +164,7 @@ def test_every_topic_round_trips_through_mcaps_own_reader(tmp_path: Path) -> Non
         got = list(make_reader(f).iter_messages())
     assert [c.topic for _, c, _ in got] == [t for t, _, _ in sent]
     for (schema, channel, message), (topic, t, msg) in zip(got, sent, strict=True):
-        spec = ls.topic_spec(topic)
+        spec = topic_spec(topic)
         assert (message.log_time, message.publish_time) == (t, t)
         assert json.loads(message.data) == msg
         assert channel.message_encoding == "json"
@@ -172,51 +189,51 @@ def test_every_topic_round_trips_through_mcaps_own_reader(tmp_path: Path) -> Non
     assert reader.attachment("scenario.yaml") == b"name: demo\n"
     assert reader.attachments[0].media_type == "application/yaml"
     assert json.loads(reader.run["planners"])["r1"]["global_params"] == {"w": 1.5}
-    assert reader.run["seed"] == "7" and reader.run["schema_version"] == ls.SCHEMA_VERSION
+    assert reader.run["seed"] == "7" and reader.run["schema_version"] == topics.SCHEMA_VERSION
 
 
 def test_built_messages_conform_to_their_schemas() -> None:
     for topic, _, msg in sample_messages():
-        schema = json.loads(ls.topic_spec(topic).schema_data)
+        schema = json.loads(topic_spec(topic).schema_data)
         assert conformance(schema, msg) == [], topic
-    bad = ls.pose_in_frame(0, 1.0, 2.0, 0.0)
+    bad = pose_in_frame(0, 1.0, 2.0, 0.0)
     del bad["pose"]["orientation"]
-    assert conformance(json.loads(ls.TOPICS[ls.ROBOT_POSE].schema_data), bad) != []
+    assert conformance(json.loads(TOPICS[topics.ROBOT_POSE].schema_data), bad) != []
 
 
 def test_builders_write_exact_foxglove_values() -> None:
-    tf = ls.frame_transforms(1_500_000_000, {"r1": (1.0, -2.0, 0.7)})["transforms"][0]
+    tf = frame_transforms(1_500_000_000, {"r1": (1.0, -2.0, 0.7)})["transforms"][0]
     assert tf["timestamp"] == {"sec": 1, "nsec": 500_000_000}
     assert (tf["parent_frame_id"], tf["child_frame_id"]) == ("world", "r1")
     assert tf["translation"] == {"x": 1.0, "y": -2.0, "z": 0.0}
     q = tf["rotation"]
     assert 2 * math.atan2(q["z"], q["w"]) == pytest.approx(0.7, abs=1e-15)
-    assert q == ls.pose_in_frame(0, 1.0, -2.0, 0.7)["pose"]["orientation"]
-    scan = ls.laser_scan(0, "r1", [1.5, math.inf, 0.75, 2.0])
+    assert q == pose_in_frame(0, 1.0, -2.0, 0.7)["pose"]["orientation"]
+    scan = laser_scan(0, "r1", [1.5, math.inf, 0.75, 2.0])
     assert scan["ranges"] == [1.5, 0.0, 0.75, 2.0]
     assert scan["end_angle"] == pytest.approx(1.5 * math.pi)
-    assert ls.scan_ranges(scan).tolist() == [1.5, math.inf, 0.75, 2.0]
-    path = ls.poses_in_frame(0, [(0, 0), (1, 0), (1, 1)])["poses"]
+    assert scan_ranges(scan).tolist() == [1.5, math.inf, 0.75, 2.0]
+    path = poses_in_frame(0, [(0, 0), (1, 0), (1, 1)])["poses"]
     assert [2 * math.atan2(p["orientation"]["z"], p["orientation"]["w"]) for p in path] == (
         pytest.approx([0.0, math.pi / 2, math.pi / 2])
     )
     state = sample_messages()[5][2]
     assert state["clearance"] == [0.8, None] and state["mode"] == ["apf", "annealing"]
-    assert ls.event_log(sample_messages()[6][2])["level"] == 2
+    assert event_log(sample_messages()[6][2])["level"] == 2
     with pytest.raises(ValueError, match="finite"):
-        ls.pose_in_frame(0, math.nan, 0.0, 0.0)
+        pose_in_frame(0, math.nan, 0.0, 0.0)
     with pytest.raises(ValueError, match="expected 2"):
-        ls.fleet_state(0, ["a", "b"], **{k: [0.0] for k in ("x", "y", "yaw", "v", "omega")},
+        fleet_state(0, ["a", "b"], **{k: [0.0] for k in ("x", "y", "yaw", "v", "omega")},
                        cmd_v=[0, 0], cmd_omega=[0, 0], mode=["apf", "apf"], force_x=[0, 0],
                        force_y=[0, 0], clearance=[1, 1])  # fmt: skip
     with pytest.raises(ValueError, match="event kind"):
-        ls.event(0, "exploded")
+        event(0, "exploded")
     with pytest.raises(ValueError, match="non-negative integer"):
-        ls.stamp(1.5)  # type: ignore[arg-type]
+        stamp(1.5)  # type: ignore[arg-type]
 
 
 def test_scene_turns_boxes_into_cubes_and_other_shapes_into_triangles() -> None:
-    scene = ls.initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)
+    scene = initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)
     by_id = {e["id"]: e for e in scene["entities"]}
     shelf = by_id["shelf-1"]
     assert shelf["frame_id"] == "world" and len(shelf["cubes"]) == 1
@@ -245,7 +262,7 @@ def test_same_inputs_give_identical_bytes(tmp_path: Path) -> None:
     assert payloads(one) == payloads(two)
     assert hashlib.sha256(one.read_bytes()).digest() == hashlib.sha256(two.read_bytes()).digest()
     changed = sample_messages()
-    changed[2] = (changed[2][0], changed[2][1], ls.pose_in_frame(50 * MS, 1.0, 0.5, 0.2))
+    changed[2] = (changed[2][0], changed[2][1], pose_in_frame(50 * MS, 1.0, 0.5, 0.2))
     three = tmp_path / "three.mcap"
     record(three, changed)
     assert payloads(three) != payloads(one)
@@ -263,15 +280,13 @@ def finished(path: Path) -> int:
 
 def poses(n: int) -> list[tuple[str, int, dict[str, Any]]]:
     """``n`` poses of one robot, 50 ms apart."""
-    return [
-        ("/robots/r1/pose", i * 50 * MS, ls.pose_in_frame(i * 50 * MS, i, 0, 0)) for i in range(n)
-    ]
+    return [("/robots/r1/pose", i * 50 * MS, pose_in_frame(i * 50 * MS, i, 0, 0)) for i in range(n)]
 
 
 def aisle_recorder(path: Path, **kw: Any) -> Recorder:
     """A recorder that has written Aisle's metadata, so our reader accepts the file."""
     rec = Recorder(path, **kw)
-    rec.metadata(ls.METADATA_NAME, ls.run_metadata(1, "test", {}, {}))
+    rec.metadata(topics.METADATA_NAME, run_metadata(1, "test", {}, {}))
     return rec
 
 
@@ -313,7 +328,7 @@ def test_ctrl_c_during_a_write_or_the_finish_is_held_until_it_is_done(
     rec.write(*poses(1)[0])
     monkeypatch.setattr(Writer, "add_message", add_interrupted)
     with pytest.raises(KeyboardInterrupt):
-        rec.write("/robots/r1/pose", 50 * MS, ls.pose_in_frame(50 * MS, 1, 0, 0))
+        rec.write("/robots/r1/pose", 50 * MS, pose_in_frame(50 * MS, 1, 0, 0))
     assert rec.stats.messages == 2  # the interrupted write completed before Ctrl-C was raised
     monkeypatch.setattr(Writer, "finish", finish_interrupted)
     with pytest.raises(KeyboardInterrupt):
@@ -325,16 +340,18 @@ def test_ctrl_c_during_a_write_or_the_finish_is_held_until_it_is_done(
 CHILD = """
 import sys
 from contextlib import nullcontext
-from runner import log_schema as ls
-from runner.recorder import Recorder
+from runner.log import topics
+from runner.log.messages import pose_in_frame
+from runner.log.metadata import run_metadata
+from runner.log.recorder import Recorder
 
 rec = Recorder(sys.argv[1], chunk_size=4096)
-rec.metadata(ls.METADATA_NAME, ls.run_metadata(1, "kill", {}, {}))
+rec.metadata(topics.METADATA_NAME, run_metadata(1, "kill", {}, {}))
 on_disk = rec.stats.file_bytes
 with rec if sys.argv[2] == "with" else nullcontext():
     for i in range(10_000_000):
         t = i * 50_000_000
-        rec.write("/robots/r1/pose", t, ls.pose_in_frame(t, i * 0.01, 0.0, 0.0))
+        rec.write("/robots/r1/pose", t, pose_in_frame(t, i * 0.01, 0.0, 0.0))
         if rec.stats.file_bytes > on_disk:
             on_disk = rec.stats.file_bytes
             print(i + 1, flush=True)
@@ -373,7 +390,7 @@ def test_sigkill_leaves_every_completed_chunk_readable(tmp_path: Path) -> None:
     got = list(reader.messages())
     assert len(got) >= flushed
     assert [m.log_time_ns for m in got] == [i * 50 * MS for i in range(len(got))]
-    assert got[-1].message == ls.pose_in_frame(got[-1].log_time_ns, (len(got) - 1) * 0.01, 0, 0)
+    assert got[-1].message == pose_in_frame(got[-1].log_time_ns, (len(got) - 1) * 0.01, 0, 0)
     assert reader.last_log_time_ns == got[-1].log_time_ns
 
 
@@ -400,7 +417,7 @@ def test_stats_count_messages_bytes_and_time(tmp_path: Path) -> None:
         before = rec.stats
     after = rec.stats
     assert before.messages == 500
-    assert before.message_bytes == sum(len(ls.encode(m)) for _, _, m in sent)
+    assert before.message_bytes == sum(len(encode(m)) for _, _, m in sent)
     assert 0 < before.file_bytes < after.file_bytes == path.stat().st_size
     assert 0 < before.write_seconds <= after.write_seconds
 
@@ -436,6 +453,6 @@ def test_misuse_is_refused(tmp_path: Path) -> None:
     with pytest.raises(AisleError, match="already closed"):
         rec.write("/tf", 0, {"transforms": []})
     with pytest.raises(ValueError, match="cannot name a topic"):
-        ls.pose_topic("a/b")
+        topics.pose_topic("a/b")
     with pytest.raises(ValueError, match="compression"):
         Recorder(tmp_path / "y.mcap", compression="gzip")

@@ -20,20 +20,15 @@ from typing import IO, Any, NamedTuple
 from mcap.reader import SeekingReader
 from mcap.records import Attachment, Channel, Chunk, DataEnd, Header, Message, Metadata
 from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.well_known import MessageEncoding
 from mcap.writer import MCAP0_MAGIC
 
-from runner.log_schema import METADATA_NAME, SCHEMA_VERSION, LogError, decode
+from runner.log.encoding import decode
+from runner.log.errors import CorruptLogError, ForeignLogError, LogError
+from runner.log.topics import METADATA_NAME, SCHEMA_VERSION
 
 RECORD_SIZE_LIMIT = 1 << 30
 """No record of an Aisle log comes near 1 GiB; a longer length field is damage."""
-
-
-class CorruptLogError(LogError):
-    """An MCAP file damaged somewhere other than at its end, or with undecodable messages."""
-
-
-class ForeignLogError(LogError):
-    """A file that is not MCAP, or an MCAP file that Aisle did not write."""
 
 
 @dataclass(frozen=True)
@@ -164,6 +159,7 @@ class LogReader:
     """An opened Aisle log: header, metadata, attachments, and its messages on demand."""
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
+        """Read all but the messages; a LogError if the file is not an Aisle log of this version."""
         self.path = Path(path)
         with self._open() as f:
             size = os.fstat(f.fileno()).st_size
@@ -213,8 +209,7 @@ class LogReader:
         raise LogError(f"log file '{self.path}' has no attachment '{name}'")
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
-        """Every message, or those on ``topics``, in file order; stops cleanly at a cut-off
-        tail of a truncated log and raises CorruptLogError on damage anywhere else."""
+        """Every message, or those on ``topics``, in file order, up to a cut-off tail."""
         table = _Topics(self.path, None if topics is None else set(topics))
         for channel in self._channels.values():
             table.note(channel)
@@ -260,16 +255,17 @@ class _Topics:
     """Channel ids to topics while reading, None for channels the caller did not ask for."""
 
     def __init__(self, path: Path, wanted: set[str] | None) -> None:
+        """No channels known yet; ``wanted`` None keeps every topic."""
         self._path = path
         self._wanted = wanted
         self._topics: dict[int, str | None] = {}
 
     def note(self, channel: Channel) -> None:
         """Learn a channel; Aisle writes JSON only."""
-        if channel.message_encoding != "json":
+        if channel.message_encoding != MessageEncoding.JSON:
             raise ForeignLogError(
                 f"log file '{self._path}': topic {channel.topic} is encoded as "
-                f"{channel.message_encoding!r}, not json"
+                f"{channel.message_encoding!r}, not {MessageEncoding.JSON}"
             )
         keep = self._wanted is None or channel.topic in self._wanted
         self._topics[channel.id] = channel.topic if keep else None

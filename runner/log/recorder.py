@@ -18,6 +18,9 @@ killed with SIGKILL leaves every completed chunk on disk and loses at most the o
 caller's with-block, and at interpreter exit for a recorder never closed, the file is
 finished with its summary and index; a Ctrl-C that arrives during a write or the finish is
 held until it is done, so it cannot tear a record.
+
+Channels are registered from :mod:`runner.log.channels` on a topic's first message. Log and
+publish times are the given simulation time; each channel numbers its messages.
 """
 
 from __future__ import annotations
@@ -37,7 +40,10 @@ from typing import Any
 
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
-from runner.log_schema import PROFILE, SCHEMA_VERSION, LogError, encode, topic_spec
+from runner.log.channels import topic_spec
+from runner.log.encoding import encode
+from runner.log.errors import LogError
+from runner.log.topics import PROFILE, SCHEMA_VERSION
 
 DEFAULT_CHUNK_SIZE = 128 * 1024
 """Uncompressed bytes per chunk: what a SIGKILL can lose at most, and the unit of reading."""
@@ -64,6 +70,7 @@ class _WriteThrough:
     """The stream mcap's writer writes to: every write goes straight to the OS."""
 
     def __init__(self, raw: io.FileIO) -> None:
+        """Write to ``raw``, counting the bytes."""
         self._raw = raw
         self._position = 0
 
@@ -91,6 +98,7 @@ class _HeldInterrupt:
     """Holds Ctrl-C (SIGINT) while a record is being written and raises it right after."""
 
     def __init__(self) -> None:
+        """Take over SIGINT, if this is the main thread and nobody else has."""
         self._busy = False
         self._pending = False
         self._previous: Any = None
@@ -161,11 +169,7 @@ def _open_new(path: Path, overwrite: bool) -> io.FileIO:
 
 
 class Recorder:
-    """An open episode log: ``with Recorder(path) as rec: rec.write(topic, t_ns, message)``.
-
-    Channels are registered from :mod:`runner.log_schema` on a topic's first message. Log
-    and publish times are the given simulation time; each channel numbers its messages.
-    """
+    """An open episode log: ``with Recorder(path) as rec: rec.write(topic, t_ns, message)``."""
 
     def __init__(
         self,
@@ -175,6 +179,7 @@ class Recorder:
         *,
         overwrite: bool = False,
     ) -> None:
+        """Create the file (replacing one only with ``overwrite``) and write its header."""
         if compression not in _COMPRESSION:
             raise ValueError(f"compression must be one of {', '.join(_COMPRESSION)}")
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size <= 0:
@@ -243,7 +248,7 @@ class Recorder:
         return channel_id
 
     def write(self, topic: str, log_time_ns: int, message: Mapping[str, Any]) -> None:
-        """Log one message (a dict from a log_schema builder) at simulation time ``log_time_ns``."""
+        """Log one message (a dict from a runner.log builder) at simulation time ``log_time_ns``."""
         start = time.perf_counter()
         self._check_open()
         log_time_ns = _log_time(log_time_ns)

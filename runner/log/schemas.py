@@ -1,0 +1,118 @@
+"""Aisle's own message schemas (``aisle.*``): what analysis reads back from a log."""
+
+from __future__ import annotations
+
+from planners.episode_metrics import OUTCOMES
+from runner.log.schema_parts import (
+    Schema,
+    array_schema,
+    maybe_number,
+    numbers,
+    object_schema,
+    strings,
+    time_schema,
+    typed,
+)
+from runner.log.topics import EVENT_KINDS, TIMING_KINDS
+
+_SCALAR: Schema = {"type": ["number", "integer", "string", "boolean", "null"]}
+
+
+def _fleet_state() -> Schema:
+    """``aisle.FleetState``: every robot and moving obstacle at one control tick."""
+    return object_schema(
+        "aisle.FleetState",
+        "The fleet at one control tick: parallel lists in the order of `robots`",
+        {
+            "timestamp": time_schema("Simulation time of the tick"),
+            "robots": strings("Robot ids; every per-robot list follows this order"),
+            "x": numbers("Actual x, m"),
+            "y": numbers("Actual y, m"),
+            "yaw": numbers("Actual heading, rad"),
+            "v": numbers("Actual forward speed, m/s"),
+            "omega": numbers("Actual yaw rate, rad/s"),
+            "cmd_v": numbers("Planner's commanded speed, m/s"),
+            "cmd_omega": numbers("Planner's commanded yaw rate, rad/s"),
+            "mode": strings("Planner mode, e.g. apf, annealing, virtual_target, done"),
+            "force_x": numbers("Potential-field force, x"),
+            "force_y": numbers("Potential-field force, y"),
+            "clearance": numbers("Distance to the nearest obstacle or robot, m"),
+            "obstacles": strings("Moving obstacle names; the lists below follow them"),
+            "obstacle_x": numbers("Moving obstacle x, m"),
+            "obstacle_y": numbers("Moving obstacle y, m"),
+            "obstacle_yaw": numbers("Moving obstacle heading, rad"),
+        },
+    )
+
+
+def _event() -> Schema:
+    """``aisle.Event``: one thing that happened to a robot or the fleet."""
+    return object_schema(
+        "aisle.Event",
+        "Something that happened to a robot or the fleet",
+        {
+            "timestamp": time_schema("Simulation time of the event"),
+            "kind": typed("string", "Event kind", enum=list(EVENT_KINDS)),
+            "robot": typed("string", "Robot id, empty for fleet events"),
+            "time": typed("number", "Simulation time, s"),
+            "x": maybe_number("Where, m (null for fleet events)"),
+            "y": maybe_number("Where, m (null for fleet events)"),
+            "detail": {"type": "object", "description": "Kind-specific details"},
+        },
+    )
+
+
+def _timing() -> Schema:
+    """``aisle.Timing``: the wall times of one tick's planning calls."""
+    return object_schema(
+        "aisle.Timing",
+        "Wall-clock times of the planning calls of one tick, one per listed robot (the "
+        "only wall-clock values in a log)",
+        {
+            "timestamp": time_schema("Simulation time of the calls"),
+            "kind": typed("string", "Planner layer", enum=list(TIMING_KINDS)),
+            "robots": strings("Robot id of each call"),
+            "seconds": numbers("Wall-clock seconds each call spent planning"),
+        },
+    )
+
+
+def _robot_metrics() -> Schema:
+    """One robot's metrics in ``aisle.Summary``: any further scalar or list field is allowed."""
+    return {
+        "title": "aisle.RobotMetrics",
+        "description": "One robot's metrics as the runner measured them live "
+        "(planners.episode_metrics.RobotMetrics; null for a non-finite number)",
+        "type": "object",
+        "properties": {
+            "robot": typed("string", "Robot id"),
+            "outcome": typed("string", "One of " + ", ".join(OUTCOMES), enum=list(OUTCOMES)),
+            "task_times_s": numbers("Sim time each task was done, s"),
+        },
+        "required": ["robot", "outcome"],
+        "additionalProperties": {"anyOf": [_SCALAR, {"type": "array"}]},
+    }
+
+
+def _summary() -> Schema:
+    """``aisle.Summary``: the episode's metrics, written once at its end."""
+    return object_schema(
+        "aisle.Summary",
+        "The final summary of an episode",
+        {
+            "timestamp": time_schema("Simulation time at the end of the episode"),
+            "interrupted": typed("boolean", "Whether the run stopped before its end"),
+            "robots": array_schema(_robot_metrics(), "One outcome per robot"),
+            "fleet": {
+                "type": "object",
+                "additionalProperties": _SCALAR,
+                "description": "Fleet-wide figures, e.g. makespan and success rate",
+            },
+        },
+    )
+
+
+def aisle_schemas() -> dict[str, Schema]:
+    """Aisle's own message schemas, by schema name."""
+    schemas = [_fleet_state(), _event(), _timing(), _summary()]
+    return {schema["title"]: schema for schema in schemas}
