@@ -16,10 +16,12 @@ from pathlib import Path
 from types import TracebackType
 
 from planners.episode_metrics import FleetMetrics, RobotMetrics
-from runner import log_schema as ls
 from runner.env import FleetEnv
+from runner.log import messages, topics
+from runner.log.metadata import run_metadata
+from runner.log.recorder import Recorder
+from runner.log.scene import initial_scene, scene_update
 from runner.policy.stack import PlannerStack
-from runner.recorder import Recorder
 
 #: The Foxglove view (/tf and each robot's pose) is written at up to this rate (Hz): smooth
 #: to watch, and half the messages of a 20 Hz control loop; /aisle/state keeps every tick.
@@ -51,16 +53,16 @@ class EpisodeLog:
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
-        self._rec.metadata(ls.METADATA_NAME, self._metadata())
+        self._rec.metadata(topics.METADATA_NAME, self._metadata())
         if scenario_text:
             self._rec.attach(
-                ls.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), ls.SCENARIO_MEDIA_TYPE
+                topics.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), topics.SCENARIO_MEDIA_TYPE
             )
 
     def _metadata(self) -> dict[str, str]:
         """Seed, planners, timing and each robot's spec and tasks."""
         env = self._env
-        meta = ls.run_metadata(env.seed, env.world.scenario.name, self._stack.choices)
+        meta = run_metadata(env.seed, env.world.scenario.name, self._stack.choices)
         meta.update(
             control_dt=repr(env.dt),
             max_time=repr(float(env.max_time)),
@@ -110,8 +112,8 @@ class EpisodeLog:
         if self._rec is not None:
             w = self._env.world
             robots = {s.id: (s.spec.radius, s.spec.height) for s in self._env.states}
-            scene = ls.initial_scene(0, w.scenario.obstacles, robots, self._env.moving, w.meshes)
-            self._rec.write(ls.SCENE, 0, scene)
+            scene = initial_scene(0, w.scenario.obstacles, robots, self._env.moving, w.meshes)
+            self._rec.write(topics.SCENE, 0, scene)
         self.tick()
 
     def tick(self) -> None:
@@ -135,7 +137,7 @@ class EpisodeLog:
         modes = [stack.mode(s.id) if s.active else s.status for s in states]
         forces = [stack.force(s.id) for s in states]
         movers = env.mover_poses
-        state = ls.fleet_state(
+        state = messages.fleet_state(
             t_ns,
             self._ids,
             x=[s.pose.x for s in states],
@@ -154,7 +156,7 @@ class EpisodeLog:
             obstacle_y=[p.y for p in movers.values()],
             obstacle_yaw=[p.yaw for p in movers.values()],
         )
-        self._rec.write(ls.STATE, t_ns, state)
+        self._rec.write(topics.STATE, t_ns, state)
 
     def _view(self, t_ns: int) -> None:
         """The Foxglove view: frame transforms and a pose per robot."""
@@ -162,10 +164,10 @@ class EpisodeLog:
         states = self._env.states
         frames = {s.id: (s.pose.x, s.pose.y, s.pose.yaw) for s in states}
         frames.update({name: (p.x, p.y, p.yaw) for name, p in self._env.mover_poses.items()})
-        self._rec.write(ls.TF, t_ns, ls.frame_transforms(t_ns, frames))
+        self._rec.write(topics.TF, t_ns, messages.frame_transforms(t_ns, frames))
         for s in states:
-            pose = ls.pose_in_frame(t_ns, s.pose.x, s.pose.y, s.pose.yaw)
-            self._rec.write(ls.pose_topic(s.id), t_ns, pose)
+            pose = messages.pose_in_frame(t_ns, s.pose.x, s.pose.y, s.pose.yaw)
+            self._rec.write(topics.pose_topic(s.id), t_ns, pose)
 
     def _left(self, t_ns: int) -> None:
         """Robots that left the floor disappear from the 3-D scene."""
@@ -173,7 +175,7 @@ class EpisodeLog:
         gone = [s.id for s in self._env.states if s.left and s.id not in self._gone]
         if gone:
             self._gone.update(gone)
-            self._rec.write(ls.SCENE, t_ns, ls.scene_update(t_ns, deleted_ids=gone))
+            self._rec.write(topics.SCENE, t_ns, scene_update(t_ns, deleted_ids=gone))
 
     def _scans(self, t_ns: int) -> None:
         """The sweeps made this tick, each in its robot's frame."""
@@ -181,8 +183,8 @@ class EpisodeLog:
         for rid in self._ids:
             if rid in self._env.fresh:
                 scan = self._env.scans[rid]
-                msg = ls.laser_scan(t_ns, rid, scan.ranges, float(scan.angles[0]))
-                self._rec.write(ls.scan_topic(rid), t_ns, msg)
+                msg = messages.laser_scan(t_ns, rid, scan.ranges, float(scan.angles[0]))
+                self._rec.write(topics.scan_topic(rid), t_ns, msg)
 
     def _paths_and_events(self, t_ns: int) -> None:
         """New global paths, and every event since the last tick."""
@@ -190,24 +192,24 @@ class EpisodeLog:
         for s in self._env.states:
             pilot = self._stack.pilots[s.id]
             if pilot.new_path and pilot.path is not None:
-                self._rec.write(ls.path_topic(s.id), t_ns, ls.poses_in_frame(t_ns, pilot.path))
+                self._rec.write(topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path))
             done_env, done_pilot = self._written[s.id]
             for e in [*s.events[done_env:], *pilot.events[done_pilot:]]:
                 e_ns = ns(e.time)
-                msg = ls.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
-                self._rec.write(ls.EVENTS, e_ns, msg)
-                self._rec.write(ls.EVENTS_LOG, e_ns, ls.event_log(msg))
+                msg = messages.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
+                self._rec.write(topics.EVENTS, e_ns, msg)
+                self._rec.write(topics.EVENTS_LOG, e_ns, messages.event_log(msg))
             self._written[s.id] = (len(s.events), len(pilot.events))
 
     def _timings(self, t_ns: int) -> None:
         """This tick's planner calls, one message per planner layer."""
         assert self._rec is not None
         pilots = self._stack.pilots
-        for kind in ls.TIMING_KINDS:
+        for kind in topics.TIMING_KINDS:
             calls = [(rid, sec) for rid in self._ids for k, sec in pilots[rid].timings if k == kind]
             if calls:
                 robots, seconds = zip(*calls, strict=True)
-                self._rec.write(ls.TIMING, t_ns, ls.timing(t_ns, kind, robots, seconds))
+                self._rec.write(topics.TIMING, t_ns, messages.timing(t_ns, kind, robots, seconds))
 
     def finish(
         self, t: float, robots: Sequence[RobotMetrics], fleet: FleetMetrics, interrupted: bool
@@ -215,4 +217,4 @@ class EpisodeLog:
         """The episode summary, as the runner measured it live."""
         if self._rec is not None:
             t_ns = ns(t)
-            self._rec.write(ls.SUMMARY, t_ns, ls.summary(t_ns, robots, fleet, interrupted))
+            self._rec.write(topics.SUMMARY, t_ns, messages.summary(t_ns, robots, fleet, interrupted))
