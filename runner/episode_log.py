@@ -56,7 +56,9 @@ class EpisodeLog:
         self._rec.metadata(topics.METADATA_NAME, self._metadata())
         if scenario_text:
             self._rec.attach(
-                topics.SCENARIO_ATTACHMENT, scenario_text.encode("utf-8"), topics.SCENARIO_MEDIA_TYPE
+                topics.SCENARIO_ATTACHMENT,
+                scenario_text.encode("utf-8"),
+                topics.SCENARIO_MEDIA_TYPE,
             )
 
     def _metadata(self) -> dict[str, str]:
@@ -192,7 +194,9 @@ class EpisodeLog:
         for s in self._env.states:
             pilot = self._stack.pilots[s.id]
             if pilot.new_path and pilot.path is not None:
-                self._rec.write(topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path))
+                self._rec.write(
+                    topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path)
+                )
             done_env, done_pilot = self._written[s.id]
             for e in [*s.events[done_env:], *pilot.events[done_pilot:]]:
                 e_ns = ns(e.time)
@@ -217,4 +221,6 @@ class EpisodeLog:
         """The episode summary, as the runner measured it live."""
         if self._rec is not None:
             t_ns = ns(t)
-            self._rec.write(topics.SUMMARY, t_ns, messages.summary(t_ns, robots, fleet, interrupted))
+            self._rec.write(
+                topics.SUMMARY, t_ns, messages.summary(t_ns, robots, fleet, interrupted)
+            )
