@@ -1,0 +1,330 @@
+"""The :class:`Sim` class: one PyBullet client and the bodies in it, by name.
+
+It owns the client's lifetime, adds robots and moving obstacles, sets and reads their poses,
+drives wheels, steps physics, casts the lidar rays and reports contacts.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType, TracebackType
+
+import numpy as np
+
+from robots.kinematics import Command
+from robots.lidar import Scan
+from robots.spec import RobotSpec
+from runner.sim import bodies, scenery
+from runner.sim.bodies import DriveMode, LoadedRobot, wheel_speeds
+from runner.sim.bullet import (
+    RAY_BATCH,
+    RAYS_ONLY_GROUP,
+    RAYS_ONLY_MASK,
+    ROBOT_GROUP,
+    ROBOT_MASK,
+    SCENERY_GROUP,
+    SCENERY_MASK,
+    disconnect,
+    pb,
+    quaternion,
+    rotate,
+    set_groups,
+    yaw_of,
+)
+from runner.sim.errors import SimError
+from runner.sim.rays import Rays
+from runner.sim.scenery import FENCE, FLOOR, STATIC
+from worlds.scenario import MovingObstacle, Pose2D
+from worlds.world import World
+
+#: Gravity (m/s^2), switched on in the wheels drive only.
+GRAVITY = 9.81
+#: Contact points closer than this (m) count as touching; Bullet also keeps near misses.
+CONTACT_DEPTH = 1e-4
+
+
+class Sim:
+    """One PyBullet client with a world's floor, static mesh, robots and moving obstacles."""
+
+    def __init__(
+        self,
+        world: World,
+        gui: bool = False,
+        physics_dt: float = 1.0 / 240.0,
+        drive: DriveMode = "kinematic",
+        contacts: bool = True,
+        fence: bool = True,
+    ) -> None:
+        """Connect, set the step and gravity, and load the floor and the static mesh.
+
+        With ``contacts`` off (kinematic drive only) robots take part in no physics contact:
+        rays still see them, FCL remains the judge of collisions, and a physics step no longer
+        pays for the robots' contact manifolds with the static mesh.
+        """
+        if drive not in ("kinematic", "wheels"):
+            raise SimError(f"drive must be 'kinematic' or 'wheels', got {drive!r}")
+        if not (math.isfinite(physics_dt) and physics_dt > 0):
+            raise SimError(f"physics_dt must be positive, got {physics_dt}")
+        if not contacts and drive != "kinematic":
+            raise SimError("robots need physics contacts in the wheels drive")
+        client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if client < 0:
+            raise SimError(f"cannot start a PyBullet {'GUI' if gui else 'DIRECT'} client")
+        self._client = client
+        self._finalizer = weakref.finalize(self, disconnect, client)
+        self.world = world
+        self.drive: DriveMode = drive
+        self.physics_dt = float(physics_dt)
+        self.contacts = bool(contacts)
+        self._robot_filter = (
+            (ROBOT_GROUP, ROBOT_MASK) if contacts else (RAYS_ONLY_GROUP, RAYS_ONLY_MASK)
+        )
+        self._bodies: dict[str, int] = {}
+        self._names: dict[int, str] = {}
+        self._robots: dict[str, LoadedRobot] = {}
+        self._moving: dict[str, tuple[int, float]] = {}  # name -> (body, centre height)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, physicsClientId=client)
+        pb.setGravity(0.0, 0.0, -GRAVITY if drive == "wheels" else 0.0, physicsClientId=client)
+        self._add_scenery(fence, gui)
+
+    def _add_scenery(self, fence: bool, gui: bool) -> None:
+        """Load the floor, the fence when asked, the static mesh if any, and aim a GUI camera."""
+        size = self.world.scenario.floor.size
+        self._floor = self._register(FLOOR, scenery.add_floor(self._client, size))
+        if fence:
+            self._register(FENCE, scenery.add_fence(self._client, size))
+        if self.world.static_mesh is not None:
+            self._register(STATIC, scenery.add_static(self._client, self.world.static_mesh))
+        if gui:
+            scenery.aim_camera(self._client, size)
+
+    # ----------------------------------------------------------------------- lifetime
+
+    def __enter__(self) -> Sim:
+        """The simulation itself; it is closed on leaving the block."""
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        """Close the client."""
+        self.close()
+
+    def close(self) -> None:
+        """Disconnect the client; closing again does nothing."""
+        self._finalizer()
+
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` has run."""
+        return not self._finalizer.alive
+
+    @property
+    def client_id(self) -> int:
+        """The PyBullet client id (SimError once closed)."""
+        if not self._finalizer.alive:
+            raise SimError("the simulation is closed")
+        return self._client
+
+    @property
+    def body_ids(self) -> Mapping[str, int]:
+        """PyBullet body id by name: robot ids, moving obstacle names, "static", "floor"."""
+        return MappingProxyType(dict(self._bodies))
+
+    # ----------------------------------------------------------------------- building
+
+    def _register(self, name: str, body: int) -> int:
+        """Remember a body under its name."""
+        self._bodies[name] = body
+        self._names[body] = name
+        return body
+
+    def _check_new(self, name: str) -> None:
+        """SimError when the name is taken."""
+        if name in self._bodies:
+            raise SimError(f"a body called {name!r} is already in the simulation")
+
+    def add_robot(self, robot_id: str, spec: RobotSpec, pose: Pose2D) -> int:
+        """Load the spec's URDF standing at ``pose``; returns its body id."""
+        c = self.client_id
+        self._check_new(robot_id)
+        robot = bodies.load_robot(c, spec, pose, self.drive, self._floor, self._robot_filter)
+        self._robots[robot_id] = robot
+        return self._register(robot_id, robot.body)
+
+    def add_moving(self, ob: MovingObstacle, pose: Pose2D) -> int:
+        """A kinematic box or cylinder for a moving obstacle, standing at ``pose``."""
+        c = self.client_id
+        self._check_new(ob.name)
+        body, z = bodies.add_moving(c, ob, pose)
+        self._moving[ob.name] = (body, z)
+        return self._register(ob.name, body)
+
+    # ----------------------------------------------------------------------- poses
+
+    def _robot(self, robot_id: str) -> LoadedRobot:
+        """The loaded robot called ``robot_id`` (SimError when there is none)."""
+        robot = self._robots.get(robot_id)
+        if robot is None:
+            raise SimError(f"no robot {robot_id!r} in the simulation")
+        return robot
+
+    def set_robot_pose(self, robot_id: str, pose: Pose2D, velocity: Command | None = None) -> None:
+        """Put a robot at ``pose`` moving as the unicycle ``velocity`` (at rest when None).
+
+        Contacts cached at the old pose are dropped; in the wheels mode the wheels spin to match.
+        """
+        c, robot = self.client_id, self._robot(robot_id)
+        q = quaternion(pose.yaw)
+        arm = rotate(q, robot.com)
+        pb.resetBasePositionAndOrientation(
+            robot.body, (pose.x + arm[0], pose.y + arm[1], arm[2]), q, physicsClientId=c
+        )
+        if self.contacts:
+            set_groups(c, robot.body, robot.links, ROBOT_GROUP, ROBOT_MASK)
+        v, omega = (0.0, 0.0) if velocity is None else (velocity.v, velocity.omega)
+        cy, sy = math.cos(pose.yaw), math.sin(pose.yaw)
+        linear = (v * cy - omega * arm[1], v * sy + omega * arm[0], 0.0)
+        pb.resetBaseVelocity(robot.body, linear, (0.0, 0.0, omega), physicsClientId=c)
+        if self.drive == "wheels":
+            for joint, speed in zip(robot.joints, wheel_speeds(robot, v, omega), strict=True):
+                pb.resetJointState(robot.body, joint, 0.0, speed, physicsClientId=c)
+
+    def remove_robot(self, robot_id: str) -> None:
+        """Take a robot's body out of the world (it left the floor): nothing sees it after."""
+        robot = self._robot(robot_id)
+        pb.removeBody(robot.body, physicsClientId=self.client_id)
+        del self._robots[robot_id]
+        body = self._bodies.pop(robot_id)
+        self._names.pop(body, None)
+
+    def set_moving_pose(self, name: str, pose: Pose2D) -> None:
+        """Teleport a moving obstacle to ``pose``."""
+        c = self.client_id
+        entry = self._moving.get(name)
+        if entry is None:
+            raise SimError(f"no moving obstacle {name!r} in the simulation")
+        body, z = entry
+        pb.resetBasePositionAndOrientation(
+            body, (pose.x, pose.y, z), quaternion(pose.yaw), physicsClientId=c
+        )
+        set_groups(c, body, (-1,), SCENERY_GROUP, SCENERY_MASK)
+
+    def robot_pose(self, robot_id: str) -> Pose2D:
+        """Where PyBullet has the robot: its URDF frame's floor position and heading."""
+        c, robot = self.client_id, self._robot(robot_id)
+        position, q = pb.getBasePositionAndOrientation(robot.body, physicsClientId=c)
+        arm = rotate(q, robot.com)
+        return Pose2D(position[0] - arm[0], position[1] - arm[1], yaw_of(q))
+
+    def robot_velocity(self, robot_id: str) -> Command:
+        """The robot's unicycle velocity as PyBullet has it: speed along heading, turn rate."""
+        c, robot = self.client_id, self._robot(robot_id)
+        _, q = pb.getBasePositionAndOrientation(robot.body, physicsClientId=c)
+        (vx, vy, _), (wx, wy, wz) = pb.getBaseVelocity(robot.body, physicsClientId=c)
+        ax, ay, az = rotate(q, robot.com)
+        # The frame origin's velocity: the centre of mass's, less omega x arm.
+        ox, oy = vx - (wy * az - wz * ay), vy - (wz * ax - wx * az)
+        yaw = yaw_of(q)
+        return Command(ox * math.cos(yaw) + oy * math.sin(yaw), wz)
+
+    # ----------------------------------------------------------------------- driving
+
+    def command_wheels(self, robot_id: str, cmd: Command) -> None:
+        """Set the wheel motors' target rates to drive ``cmd`` (wheels mode only)."""
+        c, robot = self.client_id, self._robot(robot_id)
+        if self.drive != "wheels":
+            raise SimError(f"command_wheels needs drive='wheels', not {self.drive!r}")
+        if not (math.isfinite(cmd.v) and math.isfinite(cmd.omega)):
+            raise SimError(f"robot {robot_id!r}: command must be finite, got {cmd}")
+        force = robot.wheels.max_torque
+        pb.setJointMotorControlArray(
+            robot.body,
+            robot.joints,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=wheel_speeds(robot, cmd.v, cmd.omega),
+            forces=(force, force),
+            physicsClientId=c,
+        )
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by ``n`` steps of ``physics_dt``."""
+        c = self.client_id
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise SimError(f"step count must be a non-negative integer, got {n!r}")
+        for _ in range(n):
+            pb.stepSimulation(physicsClientId=c)
+
+    # ----------------------------------------------------------------------- sensing
+
+    def scan(
+        self,
+        robot_ids: Sequence[str],
+        specs: Sequence[RobotSpec],
+        poses: Sequence[Pose2D],
+        num_threads: int = 1,
+    ) -> list[Scan]:
+        """Every listed robot's lidar sweep from its pose, in one batched ray cast.
+
+        Beam k of a robot points at ``yaw + k * 2 pi / beams`` at the lidar's mount height; its
+        ray runs from ``radius + RAY_START_GAP`` to ``lidar.range`` from the centre, so the robot
+        never sees itself (nor anything closer than that). Ranges are from the centre, inf
+        without a hit. ``num_threads`` goes to PyBullet (0 lets Bullet choose).
+        """
+        c = self.client_id
+        if not len(robot_ids) == len(specs) == len(poses):
+            raise SimError(
+                f"scan needs one spec and pose per robot, got {len(robot_ids)} ids, "
+                f"{len(specs)} specs and {len(poses)} poses"
+            )
+        for robot_id in robot_ids:
+            self._robot(robot_id)
+        if not robot_ids:
+            return []
+        rays = Rays.of(robot_ids, specs, poses)
+        n = len(rays.starts)
+        answers = np.empty((n, 2))  # (hit body id, hit fraction) per ray
+        for lo in range(0, n, RAY_BATCH):
+            hi = min(lo + RAY_BATCH, n)
+            results = pb.rayTestBatch(
+                rays.starts[lo:hi],  # numpy rows: faster than building lists of them
+                rays.ends[lo:hi],
+                numThreads=num_threads,
+                physicsClientId=c,
+            )
+            if len(results) != hi - lo:
+                raise SimError(f"PyBullet answered {len(results)} of {hi - lo} rays")
+            answers[lo:hi] = [(r[0], r[2]) for r in results]
+        return rays.scans(answers[:, 0] >= 0, answers[:, 1])
+
+    # ----------------------------------------------------------------------- contacts
+
+    def _rank(self, name: str) -> tuple[int, str]:
+        """Order of names in a pair: robots, then moving obstacles, then the static mesh."""
+        if name in self._robots:
+            return (0, name)
+        return (1, name) if name in self._moving else (2, name)
+
+    def contact_pairs(self) -> list[tuple[str, str]]:
+        """Pairs of bodies touching now, sorted, floor contacts left out.
+
+        Robot ids come first in a pair (two robots by id), then moving obstacle names, then
+        "static". Bullet reports no contact between two massless bodies, so moving obstacles
+        touching the static mesh or each other are not seen; FCL is the authority.
+        """
+        c = self.client_id
+        pb.performCollisionDetection(physicsClientId=c)
+        pairs = set()
+        names, floor = self._names, self._floor
+        for point in pb.getContactPoints(physicsClientId=c):
+            a, b, depth = point[1], point[2], point[8]
+            if a == b or floor in (a, b) or depth > CONTACT_DEPTH:
+                continue
+            first, second = sorted((names[a], names[b]), key=self._rank)
+            pairs.add((first, second))
+        return sorted(pairs, key=lambda p: (self._rank(p[0]), self._rank(p[1])))
