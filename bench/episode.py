@@ -22,8 +22,8 @@ from timing import environment, gc_paused, progress, save_json
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robots.spec import get_spec
-from runner.episode import EpisodeOptions, EpisodeResult, run_episode
 from runner.env.movers import Movers
+from runner.episode import EpisodeOptions, EpisodeResult, run_episode
 from runner.scenarios import load, resolve
 from runner.sim import Sim
 

@@ -117,9 +117,9 @@ def test_bad_actions_and_misuse_are_one_clear_error(small):
     with pytest.raises(EnvError, match="before reset"):
         env.step({})
     env.reset()
-    with pytest.raises(EnvError, match="'r1'.*finite"):
+    with pytest.raises(EnvError, match=r"'r1'.*finite"):
         env.step({"r1": (math.nan, 0.0)})
-    with pytest.raises(EnvError, match="'r1'.*shape"):
+    with pytest.raises(EnvError, match=r"'r1'.*shape"):
         env.step({"r1": (1.0, 0.0, 0.0)})
     with pytest.raises(EnvError, match="backend"):
         FleetEnv(small, "mujoco")
