@@ -18,8 +18,8 @@ from typing import Any
 
 from analysis.metrics import Analysis
 from analysis.report import planner_label
+from analysis.text_table import render_table
 from planners.episode_metrics import FleetMetrics, RobotMetrics
-from runner.text_table import render_table
 from worlds.errors import AisleError
 
 

@@ -17,7 +17,7 @@ from dataclasses import asdict
 from typing import Any
 
 from analysis.metrics import Analysis, PlanningTimes
-from runner.text_table import render_table
+from analysis.text_table import render_table
 
 
 def _plain(value: Any) -> Any:

@@ -25,10 +25,10 @@ from typing import Any
 import numpy as np
 from timing import environment, progress, save_json
 
+from analysis.text_table import render_table
 from planners.episode_metrics import fleet_metrics, robot_metrics
 from runner import log_schema as ls
 from runner.recorder import Recorder
-from runner.text_table import render_table
 from worlds.scenario import BoxShape, Pose2D, StaticObstacle
 
 REPO = Path(__file__).resolve().parents[1]

@@ -35,10 +35,10 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 from timing import environment, gc_paused, progress, save_json
 
+from analysis.text_table import render_table
 from runner import log_schema as ls
 from runner.log_reader import open_log
 from runner.recorder import Recorder
-from runner.text_table import render_table
 
 try:
     import orjson

@@ -1,1 +1,1 @@
-"""The simulation, the episode loop, logs and the command line."""
+"""The simulation, the episode loop, its logs, and loading scenarios with every planner."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import csv
 import io
 import json
@@ -12,6 +11,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
+from aisle.cli import main
 from analysis.load import load
 from analysis.metrics import RUNNING, analyse
 from runner.episode import EpisodeOptions, EpisodeResult, run_episode
@@ -40,23 +40,10 @@ def episodes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, 
     return out
 
 
-def aisle(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture, *argv: str):
-    """Run the aisle CLI with `analyse` and `compare` wired in; (status, stdout, stderr)."""
-    from runner import analyse_command, cli, compare_command
-
-    build = cli.build_parser
-
-    def wired() -> argparse.ArgumentParser:
-        parser = build()
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        for name, command in (("analyse", analyse_command), ("compare", compare_command)):
-            if name not in sub.choices:
-                command.add_parser(sub)
-        return parser
-
-    monkeypatch.setattr(cli, "build_parser", wired)
+def aisle(capsys: pytest.CaptureFixture, *argv: str) -> tuple[int, str, str]:
+    """Run the aisle command line; (status, stdout, stderr)."""
     capsys.readouterr()
-    status = cli.main(list(argv))
+    status = main(list(argv))
     got = capsys.readouterr()
     return status, got.out, got.err
 
@@ -103,14 +90,14 @@ def test_a_cut_log_is_analysed_as_far_as_it_goes(episodes, tmp_path: Path) -> No
         assert r.time_s <= a.truncated_at_s < by_id[r.robot].time_s
 
 
-def test_analyse_table_json_and_csv(episodes, monkeypatch, capsys) -> None:
+def test_analyse_table_json_and_csv(episodes, capsys) -> None:
     path, live = episodes["seed7"]
-    status, out, err = aisle(monkeypatch, capsys, "analyse", str(path))
+    status, out, err = aisle(capsys, "analyse", str(path))
     assert status == 0 and err == ""
     assert "warehouse_small (seed 7)" in out and "fleet: 3/3 arrived" in out
     assert f"{live.robots[0].length_m:.2f}" in out
 
-    status, out, _ = aisle(monkeypatch, capsys, "analyse", str(path), "--json")
+    status, out, _ = aisle(capsys, "analyse", str(path), "--json")
     doc = json.loads(out)
     assert status == 0 and set(doc) >= {"robots", "fleet", "truncated"}
     assert doc["truncated"] is False and doc["live_summary_agrees"] is True
@@ -120,14 +107,14 @@ def test_analyse_table_json_and_csv(episodes, monkeypatch, capsys) -> None:
     assert first["time_s"] == live.robots[0].time_s
     assert doc["fleet"]["makespan_s"] == live.fleet.makespan_s
 
-    status, out, _ = aisle(monkeypatch, capsys, "analyse", str(path), "--csv")
+    status, out, _ = aisle(capsys, "analyse", str(path), "--csv")
     rows = list(csv.DictReader(io.StringIO(out)))
     assert status == 0 and [r["robot"] for r in rows] == [r.robot for r in live.robots]
     assert float(rows[1]["length_m"]) == live.robots[1].length_m
     assert float(rows[0]["fleet_sum_of_costs_s"]) == live.fleet.sum_of_costs_s
 
 
-def test_analyse_a_folder_with_a_bad_and_a_cut_log(episodes, tmp_path, monkeypatch, capsys):
+def test_analyse_a_folder_with_a_bad_and_a_cut_log(episodes, tmp_path, capsys):
     folder = tmp_path / "logs"
     folder.mkdir()
     for name in ("seed7", "crash"):
@@ -136,7 +123,7 @@ def test_analyse_a_folder_with_a_bad_and_a_cut_log(episodes, tmp_path, monkeypat
     (folder / "notes.txt").write_text("ignored: not *.mcap\n")
     whole = episodes["seed3"][0]
     (folder / "zcut.mcap").write_bytes(whole.read_bytes()[: cut_inside(whole, 5.0)])
-    status, out, err = aisle(monkeypatch, capsys, "analyse", str(folder), "--json")
+    status, out, err = aisle(capsys, "analyse", str(folder), "--json")
     assert status == 2
     assert err.strip().splitlines() == [
         f"aisle: error: log file '{folder / 'broken.mcap'}' is not an MCAP file"
@@ -146,26 +133,26 @@ def test_analyse_a_folder_with_a_bad_and_a_cut_log(episodes, tmp_path, monkeypat
     assert [d["truncated"] for d in docs] == [False, False, True]
     assert docs[0]["robots"][0]["outcome"] == "collided"
 
-    status, out, err = aisle(monkeypatch, capsys, "analyse", str(folder / "zcut.mcap"))
+    status, out, err = aisle(capsys, "analyse", str(folder / "zcut.mcap"))
     assert status == 0 and "truncated at t = " in out and RUNNING in out
 
 
-def test_a_bad_file_alone_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys) -> None:
+def test_a_bad_file_alone_is_one_line_and_exit_2(tmp_path, capsys) -> None:
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"\x89MCAP0\r\n" + bytes(range(256)) * 4)
     for extra in ([], ["--json"]):
-        status, out, err = aisle(monkeypatch, capsys, "analyse", str(bad), *extra)
+        status, out, err = aisle(capsys, "analyse", str(bad), *extra)
         assert status == 2 and out == ""
         assert len(err.strip().splitlines()) == 1 and f"'{bad}'" in err
         assert "Traceback" not in err
 
 
-def test_plots_are_written_from_the_log_alone(episodes, tmp_path, monkeypatch, capsys) -> None:
+def test_plots_are_written_from_the_log_alone(episodes, tmp_path, capsys) -> None:
     path = tmp_path / "elsewhere" / "copied.mcap"  # the log away from its scenario file
     path.parent.mkdir()
     shutil.copy(episodes["crash"][0], path)
     plots = tmp_path / "plots"
-    status, out, _ = aisle(monkeypatch, capsys, "analyse", str(path), "--plot", str(plots))
+    status, out, _ = aisle(capsys, "analyse", str(path), "--plot", str(plots))
     assert status == 0 and "plots written" in out
     written = sorted(p.name for p in plots.iterdir())
     assert written == ["copied-speed-clearance.png", "copied-trajectories.png"]
@@ -174,9 +161,9 @@ def test_plots_are_written_from_the_log_alone(episodes, tmp_path, monkeypatch, c
         assert data.startswith(PNG) and len(data) > 10_000
 
 
-def test_compare_two_planners_names_the_differences(episodes, monkeypatch, capsys) -> None:
+def test_compare_two_planners_names_the_differences(episodes, capsys) -> None:
     (a, apf), (b, dwa) = episodes["seed7"], episodes["dwa"]
-    status, out, err = aisle(monkeypatch, capsys, "compare", str(a), str(b))
+    status, out, err = aisle(capsys, "compare", str(a), str(b))
     assert status == 0 and err == ""
     assert f"A = {a}" in out and f"B = {b}" in out and "B - A" in out
     r = 0
@@ -186,7 +173,7 @@ def test_compare_two_planners_names_the_differences(episodes, monkeypatch, capsy
         fewer = "A" if apf.robots[r].turns < dwa.robots[r].turns else "B"
         assert f"r1: {fewer} turned less" in out
 
-    status, out, _ = aisle(monkeypatch, capsys, "compare", str(a), str(b), "--json")
+    status, out, _ = aisle(capsys, "compare", str(a), str(b), "--json")
     doc = json.loads(out)
     assert status == 0 and [d["label"] for d in doc["logs"]] == ["A", "B"]
     turns = next(x for x in doc["rows"] if x["robot"] == "r1" and x["figure"] == "turns")
@@ -194,15 +181,15 @@ def test_compare_two_planners_names_the_differences(episodes, monkeypatch, capsy
     assert doc["differences"]
 
 
-def test_compare_two_seeds_and_refuse_other_scenarios(episodes, tmp_path, monkeypatch, capsys):
+def test_compare_two_seeds_and_refuse_other_scenarios(episodes, tmp_path, capsys):
     from tests.test_analysis import write_handmade
 
     s7, s3 = episodes["seed7"][0], episodes["seed3"][0]
-    status, out, _ = aisle(monkeypatch, capsys, "compare", str(s7), str(s3))
+    status, out, _ = aisle(capsys, "compare", str(s7), str(s3))
     assert status == 0 and "(seed 7," in out and "(seed 3," in out
     other = tmp_path / "other.mcap"
     write_handmade(other)
-    status, out, err = aisle(monkeypatch, capsys, "compare", str(s7), str(other))
+    status, out, err = aisle(capsys, "compare", str(s7), str(other))
     assert status == 2 and out == ""
     assert err.strip().splitlines() == [
         f"aisle: error: cannot compare logs of different scenarios: '{s7}' is "
@@ -210,10 +197,10 @@ def test_compare_two_seeds_and_refuse_other_scenarios(episodes, tmp_path, monkey
     ]
 
 
-def test_compare_judges_paths_only_between_arrivals(episodes, monkeypatch, capsys) -> None:
+def test_compare_judges_paths_only_between_arrivals(episodes, capsys) -> None:
     (a, _), (b, crash) = episodes["seed7"], episodes["crash"]
     assert all(r.outcome == "collided" for r in crash.robots)
-    status, out, _ = aisle(monkeypatch, capsys, "compare", str(a), str(b))
+    status, out, _ = aisle(capsys, "compare", str(a), str(b))
     assert status == 0
     assert "r1: reached in A, collided in B" in out
     assert "shorter path" not in out and "turned less" not in out  # B only crashed early

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from runner.cli import main
+from aisle.cli import main
 
 KEYS = {"planner", "runs", "arrival_rate", "collisions", "length_m", "turns", "sim_time_s",
         "annealing_iterations", "wall_ms"}  # fmt: skip

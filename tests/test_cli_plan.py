@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from runner.cli import main
+from aisle.cli import main
 
 DATA = Path(__file__).parent / "data"
 WAREHOUSE = DATA / "warehouse-10-20-10-2-1.map"

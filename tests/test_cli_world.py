@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from runner.cli import main
+from aisle.cli import main
 
 DATA = Path(__file__).parent / "data"
 

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
+from aisle.cli import main
 from runner import log_schema as ls
-from runner.cli import main
 from runner.episode import EpisodeOptions, EpisodeResult, _agents, run_episode
 from runner.log_reader import open_log
 from runner.scenarios import load, resolve, shipped_scenarios
@@ -151,6 +151,12 @@ def test_aisle_run_prints_the_table_and_exits_zero(tmp_path, capsys):
     text = capsys.readouterr().out
     assert status == 0
     assert "r1" in text and "reached" in text and str(out) in text
+    head = text.splitlines()[1].split("  ")
+    assert [h.strip() for h in head if h] == [
+        "robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
+        "min clear (m)", "replans", "minima",
+    ]  # fmt: skip
+    assert "fleet: 3/3 arrived, makespan" in text
     assert open_log(out).message_count > 1000
 
 
@@ -183,7 +189,7 @@ def test_bad_input_is_one_line_and_exit_two(args, needle, capsys):
 
 def _start(tmp_path: Path, out: Path) -> subprocess.Popen:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    cmd = [sys.executable, "-m", "runner.cli", "run", "warehouse_large", "--out", str(out)]
+    cmd = [sys.executable, "-m", "aisle", "run", "warehouse_large", "--out", str(out)]
     return subprocess.Popen(
         [*cmd, "--max-time", "120", "--quiet"],
         stdout=subprocess.PIPE,

@@ -11,7 +11,7 @@ import json
 
 import pytest
 
-from runner.cli import main
+from aisle.cli import main
 
 
 @pytest.mark.parametrize("scenario", ["paper_minor", "paper_moderate", "paper_multiple"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -11,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.colors import ListedColormap
 
+from runner.local_run import LocalRun
 from worlds.world import World
 
 _OUTCOME_COLOURS = {
@@ -23,7 +25,10 @@ _OUTCOME_COLOURS = {
 
 
 def plot_local(
-    world: World, results: dict[str, list], out: Path, how: str = "local planners alone"
+    world: World,
+    results: Mapping[str, Sequence[LocalRun]],
+    out: Path,
+    how: str = "local planners alone",
 ) -> Path:
     """One panel per planner: the map, every run's trajectory coloured by outcome, minima
     (x), annealing escapes (o) and virtual targets (triangles)."""

@@ -6,6 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from runner.scenarios import load, resolve
+from worlds.scenario_fields import ScenarioError
+
 EXIT_PROBLEMS = 2
 
 
@@ -29,9 +32,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Validate each file; 0 when all are valid, 2 otherwise."""
-    from runner.scenarios import load, resolve
-    from worlds.scenario_fields import ScenarioError
-
     bad = 0
     for file in args.files:
         try:

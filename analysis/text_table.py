@@ -1,4 +1,4 @@
-"""Aligned plain-text tables for the command line: names left, numbers right."""
+"""Aligned plain-text tables for reports, commands and benchmarks: names left, numbers right."""
 
 from __future__ import annotations
 

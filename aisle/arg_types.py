@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+
+from worlds.errors import AisleError
 
 
 def xy_cells(text: str) -> tuple[int, int]:
@@ -58,11 +62,18 @@ def positive_int(text: str) -> int:
 
 def check_writable(path: Path, flag: str) -> None:
     """Fail before any long work when ``path`` cannot be written (its folder is made)."""
-    from worlds.errors import AisleError
-
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise AisleError(f"{flag} {path}: cannot write ({exc.strerror})") from None
     if path.is_dir() or not os.access(path.parent, os.W_OK):
         raise AisleError(f"{flag} {path}: cannot write (not a writable file path)")
+
+
+@contextmanager
+def writing(path: Path, flag: str) -> Iterator[None]:
+    """Turn an OSError while writing ``path`` into one AisleError line that names ``flag``."""
+    try:
+        yield
+    except OSError as exc:
+        raise AisleError(f"{flag} {path}: cannot write ({exc.strerror})") from None

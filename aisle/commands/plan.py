@@ -8,11 +8,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from aisle.arg_types import check_writable, non_negative_number, positive_number, writing, xy_cells
+from aisle.reports.plan_report import PathFigures, PlanReport, report
+from analysis.text_table import render_table
 from planners.grid_search import warm_up
 from planners.registry import make_planner, planner_names
-from runner.arg_types import check_writable, non_negative_number, positive_number, xy_cells
-from runner.plan_report import PathFigures, PlanReport, report
-from runner.text_table import render_table
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
 from worlds.mapfiles import load_map
@@ -53,19 +53,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw map, expansions and paths")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
-
-
-def list_planners(args: argparse.Namespace) -> int:
-    """Print the registered global and local planners with one line each."""
-    from planners.local_registry import local_planner_names, local_planner_summary
-
-    print("global planners (aisle plan, scenario planner.global):")
-    for name in planner_names():
-        print(f"  {name:20s} {make_planner(name).summary}")
-    print("local planners (aisle local, scenario planner.local):")
-    for name in local_planner_names():
-        print(f"  {name:20s} {local_planner_summary(name)}")
-    return 0
 
 
 def _figures_json(fig: PathFigures | None) -> dict[str, Any]:
@@ -139,12 +126,10 @@ def run(args: argparse.Namespace) -> int:
     warm_up()
     reports = [report(inflated, p.plan(inflated, start, goal), args.smooth) for p in planners]
     if args.plot is not None:
-        try:
-            from runner.plots import plot_plans
+        from aisle.reports.plan_plot import plot_plans  # matplotlib only when a plot is asked for
 
+        with writing(args.plot, "--plot"):
             out = plot_plans(grid, inflated, start, goal, reports, args.plot)
-        except OSError as exc:
-            raise AisleError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
     if args.json:
         json.dump([_as_json(grid, rep) for rep in reports], sys.stdout, indent=2)
         print()

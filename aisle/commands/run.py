@@ -6,10 +6,17 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
+from typing import Any, TextIO
 
-from runner.arg_types import check_writable, non_negative_number, positive_number
-from runner.text_table import render_table
+from aisle.arg_types import check_writable, non_negative_number, positive_number
+from analysis.text_table import render_table
+from planners.local_registry import local_planner_names
+from planners.registry import planner_names
+from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
+from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 
 EXIT_FAILED = 1
@@ -69,9 +76,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
     """(global, local) planner names from --planner values, each from its own registry."""
-    from planners.local_registry import local_planner_names
-    from planners.registry import planner_names
-
     chosen_global: str | None = None
     chosen_local: str | None = None
     for name in names or []:
@@ -90,10 +94,11 @@ def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
 
 
 def _clearance(value: float) -> str:
+    """A clearance in metres, or '-' when no obstacle was ever in range."""
     return "-" if not math.isfinite(value) else f"{value:.2f}"
 
 
-def result_table(result) -> str:
+def result_table(result: EpisodeResult) -> str:
     """The per-robot table and the fleet line."""
     head = ["robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
             "min clear (m)", "replans", "minima"]  # fmt: skip
@@ -121,11 +126,10 @@ def result_table(result) -> str:
     return render_table(head, rows) + "\n" + fleet
 
 
-def result_json(result) -> dict:
+def result_json(result: EpisodeResult) -> dict[str, Any]:
     """The result as plain JSON values."""
-    from dataclasses import asdict
 
-    def clean(value):
+    def clean(value: Any) -> Any:
         if isinstance(value, float) and not math.isfinite(value):
             return None
         if isinstance(value, dict):
@@ -149,12 +153,13 @@ def result_json(result) -> dict:
     )
 
 
-def _progress_printer(stream, every: float):
+def _progress_printer(stream: TextIO, every: float) -> tuple[Callable[[Progress], None], bool]:
     """A progress callback: one line per ``every`` s of sim time, or a live line on a tty."""
     live = stream.isatty()
     last = [-math.inf]
 
-    def show(p) -> None:
+    def show(p: Progress) -> None:
+        """Write one progress line, or rewrite the live one."""
         if not live and p.sim_time - last[0] < every - 1e-9:
             return
         last[0] = p.sim_time
@@ -174,9 +179,6 @@ def _progress_printer(stream, every: float):
 
 def run(args: argparse.Namespace) -> int:
     """Run the episode; 0 when every robot arrived without a collision, 1 otherwise."""
-    from runner.episode import EpisodeOptions, run_episode
-    from runner.scenarios import load, resolve
-
     global_name, local_name = split_planners(args.planner)
     path = resolve(args.scenario)
     world = load(path)

@@ -6,6 +6,10 @@ import argparse
 import json
 import sys
 
+from analysis.compare import Entry, compare, labels, to_json, to_text
+from analysis.logs import Problem, expand, read
+from analysis.metrics import analyse
+
 EXIT_BAD_LOG = 2
 
 
@@ -30,10 +34,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compare the readable logs; 2 when any could not be read."""
-    from analysis.compare import Entry, compare, labels, to_json, to_text
-    from analysis.logs import Problem, expand, read
-    from analysis.metrics import analyse
-
     items = expand(args.logs)
     names = iter(labels(len(items)))
     entries = []

@@ -5,14 +5,11 @@ from __future__ import annotations
 import argparse
 from collections import Counter
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from aisle.arg_types import check_writable, writing
 from robots.spec import get_spec
-from runner.arg_types import check_writable
-from worlds.errors import AisleError
-
-if TYPE_CHECKING:
-    from worlds.world import World
+from runner.scenarios import load, resolve
+from worlds.world import World
 
 #: Robots listed one per line before the summary folds the rest into a count.
 MAX_LISTED = 8
@@ -83,8 +80,6 @@ def summary(world: World, source: Path) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Print the summary; draw the picture when asked."""
-    from runner.scenarios import load, resolve
-
     source = resolve(args.file)
     if args.plot is not None:
         check_writable(args.plot, "--plot")
@@ -92,15 +87,13 @@ def run(args: argparse.Namespace) -> int:
     for line in summary(world, source):
         print(line)
     if args.plot is not None:
-        from runner.world_plot import plot_world
+        from aisle.reports.world_plot import plot_world  # matplotlib only when asked for
 
         radius = max((get_spec(r.spec).radius for r in world.scenario.robots), default=0.0)
         radii = {r.id: get_spec(r.spec).radius for r in world.scenario.robots}
-        try:
+        with writing(args.plot, "--plot"):
             out = plot_world(
                 world.scenario, world.grid, world.inflated_grid(radius), args.plot, radii
             )
-        except OSError as exc:
-            raise AisleError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
         print(f"plot written to {out}")
     return 0

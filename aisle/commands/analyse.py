@@ -7,6 +7,9 @@ import json
 import sys
 from pathlib import Path
 
+from analysis.logs import Problem, expand, read, unique_stems
+from analysis.metrics import analyse
+from analysis.report import to_csv, to_json, to_text
 from worlds.errors import AisleError
 
 EXIT_BAD_LOG = 2
@@ -53,10 +56,6 @@ def _plot_dir(folder: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Analyse each log in turn; 2 when any could not be read, else 0."""
-    from analysis.logs import Problem, expand, read, unique_stems
-    from analysis.metrics import analyse
-    from analysis.report import to_csv, to_json, to_text
-
     if args.plot is not None:
         _plot_dir(args.plot)
     items = expand(args.logs)
@@ -78,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
                 print()
             print(to_text(result))
         if args.plot is not None:
-            from analysis.plots import plot_episode
+            from analysis.plots import plot_episode  # matplotlib only when a plot is asked for
 
             written = plot_episode(episode, result, args.plot, stem)
             print("plots written: " + ", ".join(str(w) for w in written), file=notes)

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
 
-from runner.plan_report import PlanReport
+from aisle.reports.plan_report import PlanReport
 from worlds.grid import Cell, OccupancyGrid
 
 _MAP_COLOURS = ListedColormap(["#ffffff", "#d9d9d9", "#f2c9a0", "#303030"])

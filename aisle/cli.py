@@ -7,15 +7,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from runner import (
-    analyse_command,
-    compare_command,
-    local_command,
-    plan_command,
-    run_command,
-    validate_command,
-    world_command,
-)
+from aisle.commands import analyse, compare, local, plan, planners, run, validate, world
 from worlds.errors import AisleError
 
 EXIT_USAGE = 2
@@ -29,6 +21,7 @@ class _Parser(argparse.ArgumentParser):
     """An argparse parser whose errors are one line, not usage plus a message."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
+        """Raise the message as a UsageError, which main() prints as one line."""
         raise UsageError(f"{self.prog}: {message}")
 
 
@@ -36,15 +29,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand."""
     parser = _Parser(prog="aisle", description="Aisle: a testbed for warehouse robot fleets.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    plan_command.add_parser(sub)
-    validate_command.add_parser(sub)
-    world_command.add_parser(sub)
-    local_command.add_parser(sub)
-    run_command.add_parser(sub)
-    analyse_command.add_parser(sub)
-    compare_command.add_parser(sub)
-    planners = sub.add_parser("planners", help="list the global planners")
-    planners.set_defaults(func=plan_command.list_planners)
+    for command in (plan, validate, world, local, run, analyse, compare, planners):
+        command.add_parser(sub)
     return parser
 
 
@@ -64,7 +50,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         # The reader went away (`aisle ... | head`): stop quietly, as Unix tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,1 @@
+"""The `aisle` command line: one module per subcommand, and the plots and reports only it draws."""
