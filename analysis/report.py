@@ -12,20 +12,21 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from typing import Any
 
 from analysis.metrics import Analysis, PlanningTimes
 from analysis.text_table import render_table
+from planners.episode_metrics import FleetMetrics, RobotMetrics
 
 
-def _plain(value: Any) -> Any:
+def plain(value: Any) -> Any:
     """JSON-ready values: tuples as lists, non-finite floats as None."""
     if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
@@ -45,7 +46,7 @@ def to_json(a: Analysis) -> dict[str, Any]:
         for r, p in zip(a.robots, a.planning, strict=True)
     ]
     agrees = None if a.live_differences is None else not a.live_differences
-    return _plain(
+    return plain(
         {
             "log": a.log,
             "scenario": a.scenario,
@@ -101,6 +102,50 @@ def _ms(median: float, p99: float, most: float, calls: int) -> str:
     return f"{median * 1e3:.2f} / {p99 * 1e3:.2f} / {most * 1e3:.2f} ({calls})"
 
 
+#: Every per-robot column of the text table, by key: its header and how it shows a robot.
+ROBOT_COLUMNS: dict[str, tuple[str, Callable[[RobotMetrics], str]]] = {
+    "robot": ("robot", lambda r: r.robot),
+    "outcome": ("outcome", lambda r: r.outcome),
+    "tasks": ("tasks", lambda r: f"{r.tasks_done}/{r.tasks_total}"),
+    "length": ("length (m)", lambda r: _num(r.length_m)),
+    "turns": ("turns", lambda r: str(r.turns)),
+    "smooth": ("smooth", lambda r: _num(r.smoothness, 3)),
+    "time": ("time (s)", lambda r: _num(r.time_s)),
+    "collisions": ("collisions", lambda r: str(r.collisions)),
+    "min_clear": ("min clear (m)", lambda r: _num(r.min_clearance_m)),
+    "mean_clear": ("mean clear (m)", lambda r: _num(r.mean_clearance_m)),
+    "minima": ("minima", lambda r: str(r.local_minima)),
+    "escapes": ("escapes (iter)", lambda r: f"{r.escapes} ({r.annealing_iterations})"),
+    "virtual": ("virtual", lambda r: str(r.virtual_targets)),
+    "replans": ("replans", lambda r: str(r.replans)),
+}
+
+#: The shorter table `aisle run` prints as an episode ends: progress, motion and safety.
+RUN_COLUMNS = (
+    "robot", "outcome", "tasks", "length", "turns", "time", "collisions", "min_clear", "replans",
+    "minima",
+)  # fmt: skip
+
+
+def robot_table(
+    robots: Sequence[RobotMetrics], columns: Sequence[str] = tuple(ROBOT_COLUMNS)
+) -> str:
+    """One row per robot with the ``columns`` named (keys of ROBOT_COLUMNS), in that order."""
+    picked = [ROBOT_COLUMNS[key] for key in columns]
+    rows = [[show(r) for _, show in picked] for r in robots]
+    return render_table([head for head, _ in picked], rows)
+
+
+def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
+    """The fleet's figures on one line; ``with_rate`` adds the share of robots that arrived."""
+    rate = f" ({100 * f.arrival_rate:.0f}%)" if with_rate else ""
+    return (
+        f"fleet: {f.arrived}/{f.robots} arrived{rate}, makespan {f.makespan_s:.2f} s, "
+        f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
+        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+    )
+
+
 def planner_label(planners: dict[str, Any]) -> str:
     """'global / local' for a fleet that runs one pair, else every distinct pair."""
     pairs = sorted({f"{p.get('global', '?')} / {p.get('local', '?')}" for p in planners.values()})
@@ -120,42 +165,7 @@ def to_text(a: Analysis) -> str:
             f"truncated at t = {at}: the run was cut off; robots without an ending "
             "are 'running' and the figures cover what the log holds"
         )
-    head = [
-        "robot",
-        "outcome",
-        "tasks",
-        "length (m)",
-        "turns",
-        "smooth",
-        "time (s)",
-        "collisions",
-        "min clear (m)",
-        "mean clear (m)",
-        "minima",
-        "escapes (iter)",
-        "virtual",
-        "replans",
-    ]
-    rows = [
-        [
-            r.robot,
-            r.outcome,
-            f"{r.tasks_done}/{r.tasks_total}",
-            _num(r.length_m),
-            str(r.turns),
-            _num(r.smoothness, 3),
-            _num(r.time_s),
-            str(r.collisions),
-            _num(r.min_clearance_m),
-            _num(r.mean_clearance_m),
-            str(r.local_minima),
-            f"{r.escapes} ({r.annealing_iterations})",
-            str(r.virtual_targets),
-            str(r.replans),
-        ]
-        for r in a.robots
-    ]
-    lines.append(render_table(head, rows))
+    lines.append(robot_table(a.robots))
     head2 = [
         "robot",
         "task times (s)",
@@ -173,12 +183,7 @@ def to_text(a: Analysis) -> str:
     ]
     lines.append("")
     lines.append(render_table(head2, rows2, left=2))
-    f = a.fleet
-    lines.append(
-        f"fleet: {f.arrived}/{f.robots} arrived ({100 * f.arrival_rate:.0f}%), makespan "
-        f"{f.makespan_s:.2f} s, sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
-        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
-    )
+    lines.append(fleet_line(a.fleet))
     if a.live_differences:
         lines.append(
             "note: the log's live summary differs from these figures: "

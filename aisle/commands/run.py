@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from aisle.arg_types import check_writable, non_negative_number, positive_number
-from analysis.text_table import render_table
+from analysis.report import RUN_COLUMNS, fleet_line, plain, robot_table
 from planners.local_registry import local_planner_names
 from planners.registry import planner_names
 from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
@@ -93,52 +93,16 @@ def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
     return chosen_global, chosen_local
 
 
-def _clearance(value: float) -> str:
-    """A clearance in metres, or '-' when no obstacle was ever in range."""
-    return "-" if not math.isfinite(value) else f"{value:.2f}"
-
-
 def result_table(result: EpisodeResult) -> str:
-    """The per-robot table and the fleet line."""
-    head = ["robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
-            "min clear (m)", "replans", "minima"]  # fmt: skip
-    rows = [
-        [
-            r.robot,
-            r.outcome,
-            f"{r.tasks_done}/{r.tasks_total}",
-            f"{r.length_m:.2f}",
-            str(r.turns),
-            f"{r.time_s:.2f}",
-            str(r.collisions),
-            _clearance(r.min_clearance_m),
-            str(r.replans),
-            str(r.local_minima),
-        ]
-        for r in result.robots
-    ]
-    f = result.fleet
-    fleet = (
-        f"fleet: {f.arrived}/{f.robots} arrived, makespan {f.makespan_s:.2f} s, "
-        f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
-        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+    """The per-robot table and the fleet line, as `aisle analyse` writes them, fewer columns."""
+    return (
+        robot_table(result.robots, RUN_COLUMNS) + "\n" + fleet_line(result.fleet, with_rate=False)
     )
-    return render_table(head, rows) + "\n" + fleet
 
 
 def result_json(result: EpisodeResult) -> dict[str, Any]:
     """The result as plain JSON values."""
-
-    def clean(value: Any) -> Any:
-        if isinstance(value, float) and not math.isfinite(value):
-            return None
-        if isinstance(value, dict):
-            return {k: clean(v) for k, v in value.items()}
-        if isinstance(value, (list, tuple)):
-            return [clean(v) for v in value]
-        return value
-
-    return clean(
+    return plain(
         {
             "scenario": result.scenario,
             "seed": result.seed,
