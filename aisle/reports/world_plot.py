@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -145,31 +146,27 @@ def _draw_moving(ax: Axes, mover: MovingObstacle, fs: float, lw: float) -> None:
     )
 
 
-def plot_world(
-    scenario: Scenario,
-    grid: OccupancyGrid,
-    inflated: OccupancyGrid,
-    out: Path,
-    footprints: Mapping[str, float] | None = None,
-) -> Path:
-    """Draw a scenario from above and save it to ``out`` (PNG or any matplotlib format).
+@dataclass(frozen=True)
+class _Style:
+    """Font size, line width and task-line opacity; smaller for crowded scenarios."""
 
-    The inflated grid is shaded under the obstacles' true shapes; robots are discs of their
-    radius (``footprints`` maps a robot id or spec name to it) with a heading arrow, their
-    tasks joined in order by a dashed line; stations are marked by kind and moving obstacles
-    show their route and their shape at the first waypoint.
-    """
-    radii = {name: spec.radius for name, spec in SPECS.items()}
-    if footprints is not None:
-        radii.update(footprints)
+    crowded: bool
+    fs: float
+    lw: float
+    task_alpha: float
+
+    @classmethod
+    def of(cls, scenario: Scenario) -> _Style:
+        """Thinner, smaller marks when many robots or stations share the floor."""
+        crowded = len(scenario.robots) > 12 or len(scenario.stations) > 24
+        if crowded:
+            return cls(True, 5.0, 0.6, 0.5)
+        return cls(False, 7.5, 0.9, 0.8)
+
+
+def _draw_grid(ax: Axes, scenario: Scenario, grid: OccupancyGrid, inflated: OccupancyGrid) -> None:
+    """The blocked and inflated cells under everything, and the floor's outline."""
     fw, fh = scenario.floor.size
-    crowded = len(scenario.robots) > 12 or len(scenario.stations) > 24
-    fs = 5.0 if crowded else 7.5
-    lw = 0.6 if crowded else 0.9
-    task_alpha = 0.5 if crowded else 0.8
-    fig_w = 14.0 if max(fw, fh) > 40 else 10.0
-    fig, ax = plt.subplots(figsize=(fig_w, fig_w * fh / fw + 1.6))
-
     layer = np.zeros(grid.occupied.shape, dtype=np.int8)
     if inflated.occupied.shape == grid.occupied.shape:
         layer[inflated.occupied] = 1
@@ -190,6 +187,9 @@ def plot_world(
         Polygon([(0, 0), (fw, 0), (fw, fh), (0, fh)], closed=True, fill=False, ec="#222", lw=1.0)
     )
 
+
+def _draw_obstacles(ax: Axes, scenario: Scenario) -> dict[str, tuple[str, str]]:
+    """Every obstacle's true shape; returns the colours of the kinds drawn, for the legend."""
     kinds_seen: dict[str, tuple[str, str]] = {}
     for ob in scenario.obstacles:
         face, edge = _OBSTACLE_COLOURS.get(ob.kind, _OBSTACLE_COLOURS["obstacle"])
@@ -198,7 +198,12 @@ def plot_world(
         if patch is not None:
             patch.set_zorder(2)
             ax.add_patch(patch)
+    return kinds_seen
 
+
+def _draw_stations(ax: Axes, scenario: Scenario, style: _Style) -> list[str]:
+    """Every station's marker and name; returns the kinds drawn in order, for the legend."""
+    fs = style.fs
     station_kinds: list[str] = []
     for st in scenario.stations:
         marker, colour = _STATION_STYLE.get(st.kind, ("o", "#555555"))
@@ -215,43 +220,49 @@ def plot_world(
             color=colour,
             zorder=6,
         )
+    return station_kinds
 
-    for mover in scenario.moving:
-        _draw_moving(ax, mover, fs, lw)
 
-    colours = _robot_colours(len(scenario.robots))
-    for robot, colour in zip(scenario.robots, colours, strict=True):
-        r = _radius(robot, radii)
-        sx, sy = robot.start.x, robot.start.y
-        pts = [(sx, sy), *_task_points(scenario, robot)]
-        if len(pts) > 1:
-            xy = np.asarray(pts)
-            ax.plot(
-                xy[:, 0], xy[:, 1], ls="--", lw=lw * 0.8, color=colour, alpha=task_alpha, zorder=3
-            )
-            ax.plot(xy[1:, 0], xy[1:, 1], "x", color=colour, ms=fs, mew=lw * 1.5, zorder=5)
-            ax.plot(*xy[-1], "*", color=colour, ms=fs + 3, mec="k", mew=0.3, zorder=5)
-        ax.add_patch(Circle((sx, sy), r, fc=colour, ec="k", lw=0.6, alpha=0.9, zorder=7))
-        tip = (sx + 1.6 * r * math.cos(robot.start.yaw), sy + 1.6 * r * math.sin(robot.start.yaw))
-        ax.annotate(
-            "",
-            xy=tip,
-            xytext=(sx, sy),
-            arrowprops={"arrowstyle": "-|>", "color": "k", "lw": lw, "mutation_scale": 8},
-            zorder=8,
+def _draw_robot(
+    ax: Axes, scenario: Scenario, robot: RobotConfig, colour: object, r: float, style: _Style
+) -> None:
+    """A robot's disc, heading arrow and id at its start, and its tasks joined in order."""
+    fs, lw = style.fs, style.lw
+    sx, sy = robot.start.x, robot.start.y
+    pts = [(sx, sy), *_task_points(scenario, robot)]
+    if len(pts) > 1:
+        xy = np.asarray(pts)
+        ax.plot(
+            xy[:, 0], xy[:, 1], ls="--", lw=lw * 0.8, color=colour, alpha=style.task_alpha, zorder=3
         )
-        ax.annotate(
-            robot.id,
-            (sx, sy - r),
-            xytext=(0, -1.5),
-            textcoords="offset points",
-            ha="center",
-            va="top",
-            fontsize=fs,
-            fontweight="bold",
-            zorder=9,
-        )
+        ax.plot(xy[1:, 0], xy[1:, 1], "x", color=colour, ms=fs, mew=lw * 1.5, zorder=5)
+        ax.plot(*xy[-1], "*", color=colour, ms=fs + 3, mec="k", mew=0.3, zorder=5)
+    ax.add_patch(Circle((sx, sy), r, fc=colour, ec="k", lw=0.6, alpha=0.9, zorder=7))
+    tip = (sx + 1.6 * r * math.cos(robot.start.yaw), sy + 1.6 * r * math.sin(robot.start.yaw))
+    ax.annotate(
+        "",
+        xy=tip,
+        xytext=(sx, sy),
+        arrowprops={"arrowstyle": "-|>", "color": "k", "lw": lw, "mutation_scale": 8},
+        zorder=8,
+    )
+    ax.annotate(
+        robot.id,
+        (sx, sy - r),
+        xytext=(0, -1.5),
+        textcoords="offset points",
+        ha="center",
+        va="top",
+        fontsize=fs,
+        fontweight="bold",
+        zorder=9,
+    )
 
+
+def _legend(
+    ax: Axes, scenario: Scenario, kinds_seen: dict[str, tuple[str, str]], station_kinds: list[str]
+) -> None:
+    """One entry per kind of thing drawn, below the floor."""
     handles: list[object] = [Patch(fc="#e4e4ec", ec="#c8c8d0", label="inflated grid")]
     handles += [Patch(fc=f, ec=e, label=k) for k, (f, e) in kinds_seen.items()]
     for kind in station_kinds:
@@ -275,6 +286,38 @@ def plot_world(
         fontsize=8,
         frameon=False,
     )
+
+
+def plot_world(
+    scenario: Scenario,
+    grid: OccupancyGrid,
+    inflated: OccupancyGrid,
+    out: Path,
+    footprints: Mapping[str, float] | None = None,
+) -> Path:
+    """Draw a scenario from above and save it to ``out`` (PNG or any matplotlib format).
+
+    The inflated grid is shaded under the obstacles' true shapes; robots are discs of their
+    radius (``footprints`` maps a robot id or spec name to it) with a heading arrow, their
+    tasks joined in order by a dashed line; stations are marked by kind and moving obstacles
+    show their route and their shape at the first waypoint.
+    """
+    radii = {name: spec.radius for name, spec in SPECS.items()}
+    if footprints is not None:
+        radii.update(footprints)
+    fw, fh = scenario.floor.size
+    style = _Style.of(scenario)
+    fig_w = 14.0 if max(fw, fh) > 40 else 10.0
+    fig, ax = plt.subplots(figsize=(fig_w, fig_w * fh / fw + 1.6))
+    _draw_grid(ax, scenario, grid, inflated)
+    kinds_seen = _draw_obstacles(ax, scenario)
+    station_kinds = _draw_stations(ax, scenario, style)
+    for mover in scenario.moving:
+        _draw_moving(ax, mover, style.fs, style.lw)
+    colours = _robot_colours(len(scenario.robots))
+    for robot, colour in zip(scenario.robots, colours, strict=True):
+        _draw_robot(ax, scenario, robot, colour, _radius(robot, radii), style)
+    _legend(ax, scenario, kinds_seen, station_kinds)
     ax.set_xlim(-0.02 * fw, fw * 1.02)
     ax.set_ylim(-0.02 * fh, fh * 1.02)
     ax.set_aspect("equal")
@@ -289,6 +332,6 @@ def plot_world(
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130 if crowded else 110, bbox_inches="tight")
+    fig.savefig(out, dpi=130 if style.crowded else 110, bbox_inches="tight")
     plt.close(fig)
     return out
