@@ -25,12 +25,12 @@ from typing import Any
 import numpy as np
 from timing import environment, progress, save_json
 
+from analysis.text_table import render_table
 from planners.episode_metrics import fleet_metrics, robot_metrics
 from runner.log import messages, topics
 from runner.log.metadata import run_metadata
 from runner.log.recorder import Recorder
 from runner.log.scene import initial_scene
-from runner.text_table import render_table
 from worlds.scenario import BoxShape, Pose2D, StaticObstacle
 
 REPO = Path(__file__).resolve().parents[1]

@@ -35,6 +35,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 from timing import environment, gc_paused, progress, save_json
 
+from analysis.text_table import render_table
 from runner.log.channels import TOPICS, topic_spec
 from runner.log.encoding import encode
 from runner.log.messages import fleet_state, frame_transforms, laser_scan, pose_in_frame
@@ -42,7 +43,6 @@ from runner.log.metadata import run_metadata
 from runner.log.reader import open_log
 from runner.log.recorder import Recorder
 from runner.log.topics import METADATA_NAME, SCHEMA_VERSION, STATE, TF, pose_topic, scan_topic
-from runner.text_table import render_table
 
 try:
     import orjson

@@ -6,10 +6,17 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
+from typing import Any, TextIO
 
-from runner.arg_types import check_writable, non_negative_number, positive_number
-from runner.text_table import render_table
+from aisle.arg_types import check_writable, non_negative_number, positive_number
+from analysis.report import RUN_COLUMNS, fleet_line, plain, robot_table
+from planners.local_registry import local_planner_names
+from planners.registry import planner_names
+from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
+from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 
 EXIT_FAILED = 1
@@ -69,9 +76,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
     """(global, local) planner names from --planner values, each from its own registry."""
-    from planners.local_registry import local_planner_names
-    from planners.registry import planner_names
-
     chosen_global: str | None = None
     chosen_local: str | None = None
     for name in names or []:
@@ -89,52 +93,16 @@ def split_planners(names: list[str] | None) -> tuple[str | None, str | None]:
     return chosen_global, chosen_local
 
 
-def _clearance(value: float) -> str:
-    return "-" if not math.isfinite(value) else f"{value:.2f}"
-
-
-def result_table(result) -> str:
-    """The per-robot table and the fleet line."""
-    head = ["robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
-            "min clear (m)", "replans", "minima"]  # fmt: skip
-    rows = [
-        [
-            r.robot,
-            r.outcome,
-            f"{r.tasks_done}/{r.tasks_total}",
-            f"{r.length_m:.2f}",
-            str(r.turns),
-            f"{r.time_s:.2f}",
-            str(r.collisions),
-            _clearance(r.min_clearance_m),
-            str(r.replans),
-            str(r.local_minima),
-        ]
-        for r in result.robots
-    ]
-    f = result.fleet
-    fleet = (
-        f"fleet: {f.arrived}/{f.robots} arrived, makespan {f.makespan_s:.2f} s, "
-        f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
-        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+def result_table(result: EpisodeResult) -> str:
+    """The per-robot table and the fleet line, as `aisle analyse` writes them, fewer columns."""
+    return (
+        robot_table(result.robots, RUN_COLUMNS) + "\n" + fleet_line(result.fleet, with_rate=False)
     )
-    return render_table(head, rows) + "\n" + fleet
 
 
-def result_json(result) -> dict:
+def result_json(result: EpisodeResult) -> dict[str, Any]:
     """The result as plain JSON values."""
-    from dataclasses import asdict
-
-    def clean(value):
-        if isinstance(value, float) and not math.isfinite(value):
-            return None
-        if isinstance(value, dict):
-            return {k: clean(v) for k, v in value.items()}
-        if isinstance(value, (list, tuple)):
-            return [clean(v) for v in value]
-        return value
-
-    return clean(
+    return plain(
         {
             "scenario": result.scenario,
             "seed": result.seed,
@@ -149,12 +117,13 @@ def result_json(result) -> dict:
     )
 
 
-def _progress_printer(stream, every: float):
+def _progress_printer(stream: TextIO, every: float) -> tuple[Callable[[Progress], None], bool]:
     """A progress callback: one line per ``every`` s of sim time, or a live line on a tty."""
     live = stream.isatty()
     last = [-math.inf]
 
-    def show(p) -> None:
+    def show(p: Progress) -> None:
+        """Write one progress line, or rewrite the live one."""
         if not live and p.sim_time - last[0] < every - 1e-9:
             return
         last[0] = p.sim_time
@@ -174,9 +143,6 @@ def _progress_printer(stream, every: float):
 
 def run(args: argparse.Namespace) -> int:
     """Run the episode; 0 when every robot arrived without a collision, 1 otherwise."""
-    from runner.episode import EpisodeOptions, run_episode
-    from runner.scenarios import load, resolve
-
     global_name, local_name = split_planners(args.planner)
     path = resolve(args.scenario)
     world = load(path)
