@@ -100,6 +100,7 @@ class GeometricCooling:
     t_min: float = 1e-3
 
     def __post_init__(self) -> None:
+        """Reject temperatures and a rate that make no schedule."""
         _check_temperatures("GeometricCooling", self.t0, self.t_min)
         _check("GeometricCooling", "rate", self.rate, 0.0, 1.0)
 
@@ -127,6 +128,7 @@ class AdaptiveCooling:
     t_min: float = 1e-3
 
     def __post_init__(self) -> None:
+        """Reject temperatures, rates and a window that make no schedule."""
         _check_temperatures("AdaptiveCooling", self.t0, self.t_min)
         _check("AdaptiveCooling", "fast_rate", self.fast_rate, 0.0, 1.0)
         _check("AdaptiveCooling", "slow_rate", self.slow_rate, 0.0, 1.0)
@@ -175,6 +177,7 @@ class AnnealParams:
     escape_drop: float = 0.0
 
     def __post_init__(self) -> None:
+        """Reject values that make no search, naming the field."""
         _check("AnnealParams", "step", self.step, 0.0)
         for name in ("max_iterations", "moves_per_temperature"):
             value = getattr(self, name)
@@ -216,6 +219,110 @@ class AnnealResult:
     temperatures: tuple[float, ...]
 
 
+def _escape_test(
+    start: np.ndarray,
+    e0: float,
+    params: AnnealParams,
+    escaped: Callable[[np.ndarray], bool] | None,
+) -> Callable[[np.ndarray, float], bool]:
+    """The test asked of each accepted point: ``escaped``, or the default of :func:`anneal`."""
+    if escaped is None:
+        limit = e0 - params.escape_drop
+        reach = params.escape_distance
+
+        def out(q: np.ndarray, e_q: float) -> bool:
+            """Far enough from the start, and lower than it by ``escape_drop``."""
+            return e_q < limit and float(np.linalg.norm(q - start)) >= reach
+
+        return out
+    test = escaped
+
+    def given_test(q: np.ndarray, e_q: float) -> bool:
+        """The caller's own test (it needs no energy)."""
+        return bool(test(q))
+
+    return given_test
+
+
+def _candidate(x: np.ndarray, step: float, rng: np.random.Generator) -> np.ndarray:
+    """A point ``step`` from x in a uniformly random direction (a zero draw is redrawn)."""
+    direction = rng.standard_normal(x.size)
+    norm = float(np.linalg.norm(direction))
+    while norm == 0.0:
+        direction = rng.standard_normal(x.size)
+        norm = float(np.linalg.norm(direction))
+    return x + (step / norm) * direction
+
+
+@dataclass(eq=False)
+class _Chain:
+    """The state of one annealing run as it goes: where it is, the best point, the traces."""
+
+    x: np.ndarray
+    e: float
+    best_x: np.ndarray
+    best_e: float
+    temperature: float
+    energies: list[float]
+    temperatures: list[float] = field(default_factory=list)
+    accepted: int = 0
+
+    def move(self, candidate: np.ndarray, e_new: float, rng: np.random.Generator) -> bool:
+        """One Metropolis step to ``candidate`` at the current temperature; True if taken."""
+        self.temperatures.append(self.temperature)
+        moved = metropolis_accept(e_new - self.e, self.temperature, rng)
+        if moved:
+            self.x = candidate
+            self.e = e_new
+            self.accepted += 1
+            if self.e < self.best_e:
+                self.best_x = self.x.copy()
+                self.best_e = self.e
+        self.energies.append(self.e)
+        return moved
+
+    def result(self, stop: StopReason) -> AnnealResult:
+        """The run as an :class:`AnnealResult`, ended for ``stop``."""
+        return AnnealResult(
+            position=self.x,
+            energy=self.e,
+            best_position=self.best_x,
+            best_energy=self.best_e,
+            iterations=len(self.temperatures),
+            accepted=self.accepted,
+            escaped=stop == "escaped",
+            stop=stop,
+            temperature=self.temperature,
+            energies=tuple(self.energies),
+            temperatures=tuple(self.temperatures),
+        )
+
+
+def _run(
+    chain: _Chain,
+    energy: Callable[[np.ndarray], float],
+    out: Callable[[np.ndarray, float], bool],
+    rng: np.random.Generator,
+    params: AnnealParams,
+) -> StopReason:
+    """Iterate the chain until it escapes, goes cold or runs out of iterations."""
+    schedule = params.schedule
+    for _ in range(params.max_iterations):
+        candidate = _candidate(chain.x, params.step, rng)
+        e_new = float(energy(candidate))
+        if e_new != e_new:
+            raise ValueError(f"the energy at {candidate.tolist()} is NaN")
+        moved = chain.move(candidate, e_new, rng)
+        if moved and out(chain.x, chain.e):
+            return "escaped"
+        if len(chain.temperatures) % params.moves_per_temperature:
+            continue
+        chain.temperature = float(schedule.next(chain.temperature, chain.energies))
+        if chain.temperature < schedule.t_min:
+            return "cold"
+    return "max_iterations"
+
+
 def anneal(
     energy: Callable[[np.ndarray], float],
     x0: np.ndarray,
@@ -237,74 +344,10 @@ def anneal(
     e0 = float(energy(start))
     if not math.isfinite(e0):
         raise ValueError(f"the energy at x0 must be finite, got {e0!r}")
-    if escaped is None:
-        limit = e0 - params.escape_drop
-        reach = params.escape_distance
-
-        def out(q: np.ndarray, e_q: float) -> bool:
-            return e_q < limit and float(np.linalg.norm(q - start)) >= reach
-
-    else:
-        test = escaped
-
-        def out(q: np.ndarray, e_q: float) -> bool:
-            return bool(test(q))
-
-    schedule = params.schedule
-    chain = params.moves_per_temperature
-    x = start.copy()
-    e = e0
-    best_x = start.copy()
-    best_e = e0
-    temperature = float(schedule.t0)
-    energies = [e0]
-    temperatures: list[float] = []
-    accepted = 0
-    stop: StopReason = "max_iterations"
-    if out(x, e):
-        stop = "escaped"
-    elif temperature < schedule.t_min:
-        stop = "cold"
-    else:
-        for _ in range(params.max_iterations):
-            direction = rng.standard_normal(x.size)
-            norm = float(np.linalg.norm(direction))
-            while norm == 0.0:
-                direction = rng.standard_normal(x.size)
-                norm = float(np.linalg.norm(direction))
-            candidate = x + (params.step / norm) * direction
-            e_new = float(energy(candidate))
-            if e_new != e_new:
-                raise ValueError(f"the energy at {candidate.tolist()} is NaN")
-            temperatures.append(temperature)
-            moved = metropolis_accept(e_new - e, temperature, rng)
-            if moved:
-                x = candidate
-                e = e_new
-                accepted += 1
-                if e < best_e:
-                    best_x = x.copy()
-                    best_e = e
-            energies.append(e)
-            if moved and out(x, e):
-                stop = "escaped"
-                break
-            if len(temperatures) % chain:
-                continue
-            temperature = float(schedule.next(temperature, energies))
-            if temperature < schedule.t_min:
-                stop = "cold"
-                break
-    return AnnealResult(
-        position=x,
-        energy=e,
-        best_position=best_x,
-        best_energy=best_e,
-        iterations=len(temperatures),
-        accepted=accepted,
-        escaped=stop == "escaped",
-        stop=stop,
-        temperature=temperature,
-        energies=tuple(energies),
-        temperatures=tuple(temperatures),
-    )
+    out = _escape_test(start, e0, params, escaped)
+    chain = _Chain(start.copy(), e0, start.copy(), e0, float(params.schedule.t0), [e0])
+    if out(chain.x, chain.e):
+        return chain.result("escaped")
+    if chain.temperature < params.schedule.t_min:
+        return chain.result("cold")
+    return chain.result(_run(chain, energy, out, rng, params))

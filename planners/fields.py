@@ -64,6 +64,7 @@ class FieldParams:
     min_rho: float = 0.02
 
     def __post_init__(self) -> None:
+        """Reject values that make no field, naming it; store every number as a float."""
         for name in ("k_att", "k_rep", "influence", "sigma", "radius", "min_rho"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or value != value:

@@ -27,6 +27,7 @@ class PathTracker:
     _progress: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
+        """Check the path and lookahead, and precompute the arc length at each vertex."""
         p = np.asarray(self.path, dtype=float)
         if p.ndim != 2 or p.shape[1] != 2 or len(p) == 0:
             raise ValueError(f"a path is a non-empty (N, 2) array, got shape {p.shape}")

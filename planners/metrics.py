@@ -22,6 +22,7 @@ TRAJECTORY_TURN_SPACING = 0.25
 
 
 def _as_path(path: np.ndarray) -> np.ndarray:
+    """``path`` as an (N, 2) float array, or a ValueError naming its shape."""
     p = np.asarray(path, dtype=float)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"a path is an (N, 2) array, got shape {p.shape}")
@@ -37,6 +38,7 @@ def path_length(path: np.ndarray) -> float:
 
 
 def _headings(p: np.ndarray) -> np.ndarray:
+    """Heading (rad) of each segment of non-zero length (repeated points have none)."""
     seg = np.diff(p, axis=0)
     keep = np.linalg.norm(seg, axis=1) > 1e-12
     seg = seg[keep]
@@ -44,6 +46,7 @@ def _headings(p: np.ndarray) -> np.ndarray:
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped into [-pi, pi), so a turn is measured the short way round."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 

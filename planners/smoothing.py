@@ -14,7 +14,7 @@ from worlds.grid import OccupancyGrid
 
 
 @numba.njit(cache=True)
-def _visible(occ, x0, y0, x1, y1):
+def _visible(occ: np.ndarray, x0: int, y0: int, x1: int, y1: int) -> bool:
     """True when the segment between the centres of two cells touches no blocked cell."""
     height, width = occ.shape
     dx = x1 - x0
@@ -50,7 +50,9 @@ def _visible(occ, x0, y0, x1, y1):
 
 
 @numba.njit(cache=True)
-def _shortcut_indices(occ, cells):
+def _shortcut_indices(occ: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Indices of the cells kept by the greedy shortcut: from each kept cell, the farthest
+    later cell still in line of sight."""
     n = cells.shape[0]
     keep = np.empty(n, np.int64)
     keep[0] = 0

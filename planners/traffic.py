@@ -31,6 +31,7 @@ class TrafficParams:
     patience: float = 5.0
 
     def __post_init__(self) -> None:
+        """Reject values that make no rule, naming the field."""
         for name in ("margin", "reaction", "cone", "patience"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -47,6 +48,7 @@ class RightOfWay:
     _bold_until: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        """Start with no robot having waited or been given way."""
         self._waited = np.zeros(self.count)
         self._bold_until = np.full(self.count, -math.inf)
 

@@ -11,8 +11,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners.grid_search import Heuristic, SearchConfig, TieBreak, _search_kernel, grid_search
+from planners.grid_search import Heuristic, SearchConfig, TieBreak, grid_search
 from planners.registry import UnknownPlannerError, make_planner, planner_names
+from planners.search_kernel import search_kernel as _search_kernel
 from planners.types import PlanStatus
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
