@@ -37,11 +37,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.dwa_geometry import sensed_surface, surface_distance
 from planners.local_types import STOP, Command, LocalEvent, LocalObservation
+from planners.outcomes import EventKind
 from robots.kinematics import UnicycleLimits, limit_command, rollout, wrap_angles
 
+#: Speeds (m/s) at or below this count as turning on the spot.
 _STILL = 1e-9
-"""Speeds (m/s) at or below this count as turning on the spot."""
+#: Near the goal the window's top speed lets the robot stop this share of the goal
+#: tolerance short of the goal, so braking ends inside the tolerance, not at its edge.
+_STOP_SHORT = 0.5
+#: A robot found inside its margin may make moves that come no closer than now, down to
+#: this share of the margin: coarse sensing should not freeze it, touching should.
+_MIN_MARGIN_SHARE = 0.5
+#: What the runner logs as this planner's mode: DWA has no modes.
+MODE = "dwa"
 
 
 @dataclass(frozen=True)
@@ -103,6 +113,24 @@ class DwaParams:
             )
 
 
+@dataclass(frozen=True, eq=False)
+class _Rollout:
+    """The sampled commands of one tick and their rollouts: poses (S, K) along each curve at
+    ``times``, each curve's ``reach`` (m), and the pose after ``horizon`` seconds."""
+
+    v: np.ndarray
+    omega: np.ndarray
+    speed: np.ndarray
+    moving: np.ndarray
+    reach: np.ndarray
+    times: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    x_end: np.ndarray
+    y_end: np.ndarray
+    yaw_end: np.ndarray
+
+
 @dataclass(frozen=True)
 class _Window:
     """The scored samples of one tick: commands, which are admissible, and the best one."""
@@ -160,6 +188,16 @@ class DwaPlanner:
         self._goal: tuple[float, float] | None = None
         self._reached: tuple[float, float] | None = None
 
+    @property
+    def mode(self) -> str:
+        """Always ``"dwa"``: the dynamic window has no modes to log."""
+        return MODE
+
+    @property
+    def force(self) -> tuple[float, float]:
+        """Always zero: the dynamic window has no force field."""
+        return (0.0, 0.0)
+
     def _brake(self, obs: LocalObservation) -> Command:
         """The hardest stop the limits allow from the current velocity."""
         return limit_command(STOP, obs.velocity, self.limits, self.dt)
@@ -178,7 +216,8 @@ class DwaPlanner:
         if to_goal <= self.params.goal_tolerance:
             if self._reached is None:
                 self._reached = goal
-                events.append(LocalEvent("goal_reached", obs.time, position, {"distance": to_goal}))
+                detail = {"distance": to_goal}
+                events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, position, detail))
             return self._brake(obs), events
 
         window = None
@@ -197,7 +236,7 @@ class DwaPlanner:
         if self._stopping and stopped:
             self._given_up = True
             detail = {"blocked_s": self._blocked_for, "still_s": self._still_for}
-            events.append(LocalEvent("gave_up", obs.time, position, detail))
+            events.append(LocalEvent(EventKind.GAVE_UP, obs.time, position, detail))
             return STOP, events
         if window is None or window.best is None:
             return self._brake(obs), events
@@ -216,21 +255,39 @@ class DwaPlanner:
     def _evaluate(self, obs: LocalObservation, to_goal: float) -> _Window:
         """Sample the dynamic window, roll every sample out, and score the admissible ones."""
         p, lim = self.params, self.limits
-        pose = obs.pose
+        r = self._roll_out(obs, *self._window(obs, to_goal))
+        free_run, now = self._free_run(obs, r)
+        # Fox et al.: admissible when the robot, holding the sample for one tick and then
+        # braking along the same curve, stops before the first collision.
+        needed = r.speed * self.dt + r.v * r.v / (2.0 * lim.max_accel)
+        slack = free_run - needed
+        admissible = (slack >= 0.0) & (now >= p.radius)
+        if not admissible.any():
+            fallback = int(np.argmax(slack)) if now >= p.radius else None
+            return _Window(r.v, r.omega, admissible, fallback)
+        return _Window(r.v, r.omega, admissible, self._pick(obs, r, free_run, admissible))
+
+    def _window(self, obs: LocalObservation, to_goal: float) -> tuple[np.ndarray, np.ndarray]:
+        """The sampled (v, omega) pairs of the dynamic window, flattened: what the robot can
+        reach within one tick, inside its limits and slow enough to stop on the goal."""
+        p, lim = self.params, self.limits
         accel_step = lim.max_accel * self.dt
         v_lo, v_hi = _reachable(obs.velocity.v, lim.min_speed, lim.max_speed, accel_step)
-        v_top = math.sqrt(2.0 * lim.max_accel * max(0.0, to_goal - 0.5 * p.goal_tolerance))
+        short = max(0.0, to_goal - _STOP_SHORT * p.goal_tolerance)
+        v_top = math.sqrt(2.0 * lim.max_accel * short)
         v_hi = min(v_hi, max(v_lo, v_top))
         v_lo = max(v_lo, min(v_hi, -v_top))
         w_lo, w_hi = _reachable(
             obs.velocity.omega, -lim.max_yaw_rate, lim.max_yaw_rate, lim.max_yaw_accel * self.dt
         )
         vs, ws = _samples(v_lo, v_hi, p.v_samples), _samples(w_lo, w_hi, p.omega_samples)
-        v = np.repeat(vs, len(ws))
-        omega = np.tile(ws, len(vs))
+        return np.repeat(vs, len(ws)), np.tile(ws, len(vs))
+
+    def _roll_out(self, obs: LocalObservation, v: np.ndarray, omega: np.ndarray) -> _Rollout:
+        """Roll every sample out along its exact arc."""
+        p, lim = self.params, self.limits
         speed = np.abs(v)
         moving = speed > _STILL
-
         # Each sample is followed for its horizon, or further when that covers less than the
         # clearance range or the braking distance, so slow samples see as far as fast ones.
         reach = np.maximum(
@@ -240,58 +297,66 @@ class DwaPlanner:
         times = span[:, None] * self._fractions[None, :]
         # One more pose per sample, after ``horizon`` seconds, for the heading term.
         at_horizon = np.full(len(v), p.horizon)
-        x, y, yaw = rollout(pose, v, omega, np.column_stack([times, at_horizon]))
-        x_end, y_end, yaw_end = x[:, -1], y[:, -1], yaw[:, -1]
-        x, y = x[:, :-1], y[:, :-1]
+        x, y, yaw = rollout(obs.pose, v, omega, np.column_stack([times, at_horizon]))
+        return _Rollout(
+            v, omega, speed, moving, reach, times,
+            x[:, :-1], y[:, :-1], x[:, -1], y[:, -1], yaw[:, -1],
+        )  # fmt: skip
 
+    def _free_run(self, obs: LocalObservation, r: _Rollout) -> tuple[np.ndarray, float]:
+        """How far (m) each sample runs along its curve before it comes within the margin of
+        an obstacle (inf when it never does), and the clearance of the robot now."""
+        p = self.params
+        pose = obs.pose
         threshold = p.radius + p.safety_margin
-        rel, chords = _surface(obs, float(reach[moving].max(initial=0.0)) + threshold, p.max_chord)
-        now = math.inf
-        free_run = np.full(len(v), np.inf)
-        if len(rel):
-            # The robot's own position first, then every rollout pose.
-            poses = np.hstack(
-                [np.zeros((2, 1)), np.vstack([(x - pose.x).ravel(), (y - pose.y).ravel()])]
-            )
-            least = _distance(rel, chords, poses, threshold)
-            now, least = float(least[0]), least[1:].reshape(x.shape)
-            # Found inside the margin (sensing is coarse): allow moves that come no closer
-            # than now, and never within half the margin; moves away always pass.
-            threshold = min(threshold, max(p.radius + 0.5 * p.safety_margin, now))
-            hit = (least < threshold) & moving[:, None]
-            rows = np.flatnonzero(hit.any(axis=1))
-            if len(rows):
-                # Free run: arc length to where the clearance first drops below the threshold,
-                # interpolated between the last clear pose and the first colliding one.
-                k = np.argmax(hit[rows], axis=1)
-                before = np.maximum(k - 1, 0)
-                d_in = least[rows, k]
-                d_out = np.where(k > 0, least[rows, before], now)
-                t_out = np.where(k > 0, times[rows, before], 0.0)
-                t_in = times[rows, k]
-                frac = np.clip((d_out - threshold) / np.maximum(d_out - d_in, 1e-12), 0.0, 1.0)
-                free_run[rows] = speed[rows] * (t_out + frac * (t_in - t_out))
-        # Fox et al.: admissible when the robot, holding the sample for one tick and then
-        # braking along the same curve, stops before the first collision.
-        needed = speed * self.dt + v * v / (2.0 * lim.max_accel)
-        slack = free_run - needed
-        admissible = (slack >= 0.0) & (now >= p.radius)
-        if not admissible.any():
-            fallback = int(np.argmax(slack)) if now >= p.radius else None
-            return _Window(v, omega, admissible, fallback)
-        # Turning on the spot is kept for when no moving sample is admissible.
-        pool = admissible & moving if (admissible & moving).any() else admissible
+        reach = float(r.reach[r.moving].max(initial=0.0)) + threshold
+        rel, chords = sensed_surface(obs, reach, p.max_chord)
+        free_run = np.full(len(r.v), np.inf)
+        if not len(rel):
+            return free_run, math.inf
+        # The robot's own position first, then every rollout pose.
+        poses = np.hstack(
+            [np.zeros((2, 1)), np.vstack([(r.x - pose.x).ravel(), (r.y - pose.y).ravel()])]
+        )
+        least = surface_distance(rel, chords, poses, threshold)
+        now, least = float(least[0]), least[1:].reshape(r.x.shape)
+        # Found inside the margin (sensing is coarse): allow moves that come no closer
+        # than now, and never within part of the margin; moves away always pass.
+        threshold = min(threshold, max(p.radius + _MIN_MARGIN_SHARE * p.safety_margin, now))
+        hit = (least < threshold) & r.moving[:, None]
+        rows = np.flatnonzero(hit.any(axis=1))
+        if len(rows):
+            # Free run: arc length to where the clearance first drops below the threshold,
+            # interpolated between the last clear pose and the first colliding one.
+            k = np.argmax(hit[rows], axis=1)
+            before = np.maximum(k - 1, 0)
+            d_in = least[rows, k]
+            d_out = np.where(k > 0, least[rows, before], now)
+            t_out = np.where(k > 0, r.times[rows, before], 0.0)
+            t_in = r.times[rows, k]
+            frac = np.clip((d_out - threshold) / np.maximum(d_out - d_in, 1e-12), 0.0, 1.0)
+            free_run[rows] = r.speed[rows] * (t_out + frac * (t_in - t_out))
+        return free_run, now
 
-        bearing = wrap_angles(np.arctan2(obs.target[1] - y_end, obs.target[0] - x_end) - yaw_end)
+    def _pick(
+        self, obs: LocalObservation, r: _Rollout, free_run: np.ndarray, admissible: np.ndarray
+    ) -> int:
+        """The index of the best-scoring sample among the admissible ones."""
+        p, lim = self.params, self.limits
+        # Turning on the spot is kept for when no moving sample is admissible.
+        pool = admissible & r.moving if (admissible & r.moving).any() else admissible
+        bearing = wrap_angles(
+            np.arctan2(obs.target[1] - r.y_end, obs.target[0] - r.x_end) - r.yaw_end
+        )
         heading = 1.0 - np.abs(bearing) / math.pi
         clearance = np.minimum(free_run, p.clearance_range) / p.clearance_range
-        speed_term = (v - lim.min_speed) / (lim.max_speed - lim.min_speed)
+        speed_term = (r.v - lim.min_speed) / (lim.max_speed - lim.min_speed)
         score = (
             p.heading_weight * _normalised(heading, pool)
             + p.clearance_weight * _normalised(clearance, pool)
             + p.velocity_weight * _normalised(speed_term, pool)
         )
-        return _Window(v, omega, admissible, int(np.argmax(np.where(pool, score, -np.inf))))
+        return int(np.argmax(np.where(pool, score, -np.inf)))
 
 
 def _check_observation(obs: LocalObservation) -> None:
@@ -316,85 +381,3 @@ def _normalised(term: np.ndarray, pool: np.ndarray) -> np.ndarray:
     if total <= 1e-12:
         return np.zeros_like(term)
     return term * (np.count_nonzero(pool) / total)
-
-
-def _surface(
-    obs: LocalObservation, reach: float, max_chord: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Sensed points within ``reach``, relative to the robot, and the chords joining them.
-
-    Points are put in angular order about the robot; two neighbours with the same cluster
-    label and at most ``max_chord`` apart are joined, so the surface between lidar hits is
-    not left open. Chords are (C, 2) rows of point indices into the returned points.
-    """
-    pts = np.asarray(obs.points, dtype=float).reshape(-1, 2)
-    rel = pts - (obs.pose.x, obs.pose.y)
-    near = np.einsum("ij,ij->i", rel, rel) <= reach * reach
-    labels = np.asarray(obs.clusters).reshape(-1)
-    if len(labels) != len(pts) or len(pts) < 2:
-        return rel[near], np.empty((0, 2), dtype=np.int64)
-    order = np.argsort(np.arctan2(rel[:, 1], rel[:, 0]), kind="stable")
-    nxt = np.roll(order, -1)
-    gap = rel[nxt] - rel[order]
-    length2 = np.einsum("ij,ij->i", gap, gap)
-    joined = (labels[order] == labels[nxt]) & (length2 > 0.0) & (length2 <= max_chord**2)
-    joined &= near[order] & near[nxt]
-    index = np.full(len(pts), -1, dtype=np.int64)
-    index[near] = np.arange(np.count_nonzero(near))
-    chords = np.column_stack([index[order[joined]], index[nxt[joined]]])
-    return rel[near], chords
-
-
-def _distance(
-    rel: np.ndarray, chords: np.ndarray, poses: np.ndarray, within: float = math.inf
-) -> np.ndarray:
-    """Distance from each pose (2, P) to the nearest point (N, 2) or chord between points.
-
-    Distances below ``within`` are exact. To save work, chords are measured only where they
-    could bring a pose within ``within``, so a pose reported at ``within`` or more is at
-    least that far from everything, though perhaps nearer than reported.
-    """
-    # Offsets ride along as a row of ones, so each family of distances is one matrix
-    # product laid out (rows, poses) and every minimum runs down contiguous columns.
-    lifted = np.vstack([poses, np.ones(poses.shape[1])])
-    # |p - q|^2 = |p|^2 - 2 p.q + |q|^2 for every point q.
-    points = np.column_stack([-2.0 * rel, np.einsum("ij,ij->i", rel, rel)])
-    d2 = points @ lifted
-    d2 += np.einsum("ij,ij->j", poses, poses)
-    least = np.sqrt(np.maximum(d2.min(axis=0), 0.0))
-    if len(chords) == 0:
-        return least
-    # Every point of a chord lies within half its length of an end: only chords with an end
-    # that near some pose, and only poses that near some point, can change the answer.
-    a, b = rel[chords[:, 0]], rel[chords[:, 1]]
-    e = b - a
-    length = np.hypot(e[:, 0], e[:, 1])
-    closest = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
-    keep = np.minimum(closest[chords[:, 0]], closest[chords[:, 1]]) < within + 0.5 * length
-    if not keep.any():
-        return least
-    a, e, length = a[keep], e[keep], length[keep]
-    band = np.flatnonzero(least < within + 0.5 * float(length.max()))
-    if len(band) == 0:
-        return least
-    u = e / length[:, None]
-    n = np.column_stack([-u[:, 1], u[:, 0]])
-    ua, na = np.einsum("ij,ij->i", u, a), np.einsum("ij,ij->i", n, a)
-    # Rows: how far before the chord's start, how far past its end, and across it.
-    rows = np.vstack(
-        [
-            np.column_stack([-u, ua]),
-            np.column_stack([u, -ua - length]),
-            np.column_stack([n, -na]),
-        ]
-    )
-    c = len(a)
-    m = rows @ lifted[:, band]
-    beyond = np.maximum(m[:c], m[c : 2 * c])
-    np.maximum(beyond, 0.0, out=beyond)
-    beyond *= beyond
-    across = m[2 * c :]
-    across *= across
-    beyond += across
-    least[band] = np.minimum(least[band], np.sqrt(beyond.min(axis=0)))
-    return least

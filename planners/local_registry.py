@@ -5,20 +5,15 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
-from planners.apf_planner import (
-    DEFAULT_INFLUENCE,
-    DEFAULT_K_REP,
-    DEFAULT_SIGMA,
-    ApfParams,
-    ApfPlanner,
-)
+from planners.apf import ApfParams, ApfPlanner, default_field_params
 from planners.dwa import DwaParams, DwaPlanner
 from planners.fields import FieldParams
-from planners.local_types import Command, LocalEvent, LocalObservation
+from planners.interfaces import LocalPlanner
+from planners.local_types import Command, LocalObservation
 from robots.kinematics import UnicycleLimits
 from worlds.errors import AisleError
 
@@ -27,14 +22,19 @@ class UnknownLocalPlannerError(AisleError):
     """A local planner name that is not in the registry, or a parameter it does not have."""
 
 
-class LocalPlanner(Protocol):
-    """What every local planner offers the runner."""
+@dataclass(frozen=True)
+class _Robot:
+    """What a planner is built for: the robot's limits and radius, the control period (s),
+    and the generator of its random draws."""
 
-    def reset(self, path: np.ndarray | None = None) -> None:
-        """Start toward a new goal (or along a new global path)."""
+    limits: UnicycleLimits
+    dt: float
+    rng: np.random.Generator
+    radius: float
 
-    def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
-        """One command and the events of this control tick."""
+
+#: How a registry entry builds its planner, given the parameters to override.
+Builder = Callable[[_Robot, dict[str, Any]], LocalPlanner]
 
 
 @dataclass(frozen=True)
@@ -43,39 +43,38 @@ class LocalPlannerInfo:
 
     name: str
     summary: str
-    build: Callable[[UnicycleLimits, float, np.random.Generator, float, dict[str, Any]], Any]
+    build: Builder
 
 
-def _apf(repulsion: str, annealing: bool, virtual: bool):
-    def build(limits, dt, rng, radius, overrides):
+def _apf(repulsion: str, annealing: bool, virtual: bool) -> Builder:
+    """The builder of one APF variant: its repulsion and escapes on the APF defaults, with
+    ``field_*`` overrides going to the field and the rest to :class:`ApfParams`."""
+
+    def build(robot: _Robot, overrides: dict[str, Any]) -> LocalPlanner:
+        """The variant for ``robot``, with ``overrides`` applied."""
         field_kw = {k[6:]: v for k, v in overrides.items() if k.startswith("field_")}
         rest = {k: v for k, v in overrides.items() if not k.startswith("field_")}
         _check(ApfParams, rest)
         _check(FieldParams, field_kw)
-        fp = FieldParams(
-            **{
-                "repulsion": repulsion,
-                "radius": radius,
-                "k_rep": DEFAULT_K_REP,
-                "influence": DEFAULT_INFLUENCE,
-                "sigma": DEFAULT_SIGMA,
-                **field_kw,
-            }
+        fp = dataclasses.replace(
+            default_field_params(), **{"repulsion": repulsion, "radius": robot.radius, **field_kw}
         )
         params = ApfParams(
             **{"field_params": fp, "annealing": annealing, "virtual_target": virtual, **rest}
         )
-        return ApfPlanner(params, limits, dt, rng)
+        return ApfPlanner(params, robot.limits, robot.dt, robot.rng)
 
     return build
 
 
-def _dwa(limits, dt, rng, radius, overrides):
+def _dwa(robot: _Robot, overrides: dict[str, Any]) -> LocalPlanner:
+    """DWA for ``robot`` (it draws no random numbers, so the generator is unused)."""
     _check(DwaParams, overrides)
-    return DwaPlanner(DwaParams(**{"radius": radius, **overrides}), limits, dt)
+    return DwaPlanner(DwaParams(**{"radius": robot.radius, **overrides}), robot.limits, robot.dt)
 
 
 def _check(cls: type, overrides: dict[str, Any]) -> None:
+    """Reject an override that names no field of ``cls``, listing the fields it has."""
     names = {f.name for f in dataclasses.fields(cls)}
     for key in overrides:
         if key not in names:
@@ -131,7 +130,7 @@ def make_local_planner(
         known = ", ".join(_REGISTRY)
         raise UnknownLocalPlannerError(f"unknown local planner {name!r} (known: {known})") from None
     try:
-        return info.build(limits, dt, rng, radius, overrides)
+        return info.build(_Robot(limits, dt, rng, radius), overrides)
     except (TypeError, ValueError) as exc:
         raise UnknownLocalPlannerError(f"local planner {name!r}: {exc}") from None
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planners.outcomes import LOCAL_EVENT_KINDS
+from planners.outcomes import LOCAL_EVENT_KINDS, EventKind
 from robots.kinematics import Command
 from worlds.scenario import Pose2D
 
@@ -40,10 +40,11 @@ class LocalObservation:
 class LocalEvent:
     """Something the planner wants logged: a minimum met, annealing, a virtual target, ...
 
-    ``kind`` is one of :data:`EVENT_KINDS`; ``detail`` carries numbers such as iterations.
+    ``kind`` is one of :data:`EVENT_KINDS` (an :class:`EventKind`, so a plain string in
+    logs); ``detail`` carries numbers such as iterations.
     """
 
-    kind: str
+    kind: EventKind
     time: float
     position: tuple[float, float]
     detail: dict[str, float] = field(default_factory=dict)

@@ -17,8 +17,9 @@ class UnknownPlannerError(AisleError):
 
 
 @dataclass(frozen=True)
-class GlobalPlanner:
-    """A named configuration of the grid search; start and goal are given per call."""
+class SearchPlanner:
+    """A named configuration of the grid search; start and goal are given per call (an
+    :class:`~planners.interfaces.GlobalPlanner`)."""
 
     name: str
     config: SearchConfig
@@ -29,40 +30,40 @@ class GlobalPlanner:
         return grid_search(grid, start, goal, self.config, self.name)
 
 
-_REGISTRY: dict[str, GlobalPlanner] = {
+_REGISTRY: dict[str, SearchPlanner] = {
     p.name: p
     for p in (
-        GlobalPlanner(
+        SearchPlanner(
             "astar-manhattan",
             SearchConfig(Heuristic.MANHATTAN, TieBreak.NONE),
             "the paper's 'original A*': Manhattan heuristic on the 8-grid (inadmissible)",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "astar-euclidean",
             SearchConfig(Heuristic.EUCLIDEAN, TieBreak.NONE),
             "A* with the Euclidean heuristic (eq. 3)",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "astar-octile",
             SearchConfig(Heuristic.OCTILE, TieBreak.NONE),
             "A* with the octile heuristic (eq. 4), no tie-break",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "astar-improved",
             SearchConfig(Heuristic.OCTILE, TieBreak.DEPTH_CROSS_TRACK),
             "improved A*: octile heuristic, f-ties to smaller h, then nearer the start-goal line",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "astar-cross-track",
             SearchConfig(Heuristic.OCTILE, TieBreak.CROSS_TRACK),
             "octile heuristic, f-ties nearest the start-goal line first (the draw rule literally)",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "astar-paper",
             SearchConfig(Heuristic.PAPER_ANGLE, TieBreak.NONE, reopen=True),
             "eq. (6) literally: f = g + alpha*theta*h' (closed nodes reopened)",
         ),
-        GlobalPlanner(
+        SearchPlanner(
             "dijkstra",
             SearchConfig(Heuristic.ZERO, TieBreak.NONE),
             "Dijkstra: zero heuristic",
@@ -78,7 +79,7 @@ def planner_names() -> list[str]:
     return list(_REGISTRY)
 
 
-def make_planner(name: str, **overrides: Any) -> GlobalPlanner:
+def make_planner(name: str, **overrides: Any) -> SearchPlanner:
     """Build a registered planner, optionally overriding fields of its :class:`SearchConfig`."""
     try:
         base = _REGISTRY[name]

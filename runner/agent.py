@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planners.local_registry import LocalPlanner
+from planners.interfaces import LocalPlanner
 from planners.local_types import STOP, Command, LocalObservation
 from planners.lookahead import PathTracker
 from planners.outcomes import RUNNING
@@ -121,14 +121,12 @@ class RobotAgent:
             return self.outcome
         if self.holding:
             return "yield"
-        mode = getattr(self.planner, "mode", None)
-        return str(getattr(mode, "value", mode)) if mode is not None else "dwa"
+        return str(self.planner.mode)
 
     @property
     def force(self) -> tuple[float, float]:
         """The local planner's last resultant force (zero for planners without one)."""
-        f = getattr(self.planner, "force", None)
-        return (0.0, 0.0) if f is None else (float(f[0]), float(f[1]))
+        return self.planner.force
 
     def emit(self, kind: str, t: float, detail: dict[str, float | str] | None = None) -> None:
         """Record an event at the robot's current position."""

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners.apf_planner import ApfParams, Mode
+from planners.apf import ApfParams, Mode
 from planners.local_registry import (
     UnknownLocalPlannerError,
     local_planner_names,

@@ -1,0 +1,274 @@
+"""The improved potential-field local planner of the paper, as a small state machine.
+
+Modes: ``APF`` follows the resultant force toward the target. When the robot is in a local
+minimum (near-zero force, or no progress toward the goal over a window, away from the
+goal) it tries, if enabled, simulated annealing: a Metropolis search from the trapped point
+for a nearby point out of the basin, which becomes a temporary target (``ESCAPE``). If
+annealing is off or fails, a virtual target point beside the robot (``VIRTUAL``) leads it
+out: on the freer side, ``R_c + phi`` away, across the goal direction (Fig. 6); when the robot
+is caught again near a known minimum the next virtual target turns further round.
+Then back to ``APF``. Every transition is a :class:`LocalEvent`.
+
+The same class is every APF variant of the registry: classic or improved repulsion, with or
+without annealing and the virtual target.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+
+from planners.apf.escape import anneal_escape, lead
+from planners.apf.params import ApfParams
+from planners.apf.scan_geometry import EPS, densified, norm
+from planners.apf.shaping import braked_command, shaped_force, stop_command
+from planners.apf.virtual_target import BoundaryFollower, Trap, virtual_target
+from planners.fields import nearest_per_obstacle
+from planners.local_types import Command, LocalEvent, LocalObservation
+from planners.outcomes import EventKind
+from robots.kinematics import UnicycleLimits
+
+#: A temporary target is timed as if driven at this share of the top speed: the robot
+#: slows round obstacles, so the full speed would release targets before they are reached.
+HOLD_SPEED_SHARE = 0.5
+
+
+class Mode(StrEnum):
+    """What the planner is doing; the value is what the episode log shows."""
+
+    APF = "apf"
+    ESCAPE = "escape"
+    VIRTUAL = "virtual"
+    DONE = "done"
+    GAVE_UP = "gave_up"
+
+
+@dataclass(eq=False, slots=True)
+class _Tick:
+    """One control tick as the machine's steps share it: the observation (its surface
+    filled in), the robot's position and goal, the obstacles' nearest points, the events."""
+
+    obs: LocalObservation
+    x: np.ndarray
+    goal: np.ndarray
+    nearest: np.ndarray
+    events: list[LocalEvent]
+
+    def emit(self, kind: EventKind, detail: dict[str, float] | None = None) -> None:
+        """Log an event of this tick at the robot's position."""
+        here = (float(self.x[0]), float(self.x[1]))
+        self.events.append(LocalEvent(kind, self.obs.time, here, detail or {}))
+
+
+@dataclass
+class ApfPlanner:
+    """The APF local planner: ``reset`` once per goal, ``step`` once per control tick."""
+
+    params: ApfParams
+    limits: UnicycleLimits
+    dt: float
+    rng: np.random.Generator
+    #: Annealing iterations and annealing escapes toward the current goal.
+    annealing_iterations: int = field(default=0, init=False)
+    escapes: int = field(default=0, init=False)
+    _mode: Mode = field(default=Mode.APF, init=False)
+    _last_force: np.ndarray = field(default_factory=lambda: np.zeros(2), init=False)
+    _temp_target: np.ndarray | None = field(default=None, init=False)
+    _temp_since: float = field(default=0.0, init=False)
+    _temp_distance: float = field(default=0.0, init=False)
+    _history: deque[tuple[float, float, float, float]] = field(default_factory=deque, init=False)
+    _traps: list[Trap] = field(default_factory=list, init=False)
+    _follower: BoundaryFollower = field(default_factory=BoundaryFollower, init=False)
+
+    @property
+    def mode(self) -> Mode:
+        """What the planner is doing now (a ``str``: the mode's log value)."""
+        return self._mode
+
+    @property
+    def force(self) -> tuple[float, float]:
+        """The resultant force of the last tick (for logs and plots); zero when stopping."""
+        return (float(self._last_force[0]), float(self._last_force[1]))
+
+    def reset(self, path: np.ndarray | None = None) -> None:
+        """Forget the previous goal's state (a new goal or a new global path)."""
+        self._mode = Mode.APF
+        self.annealing_iterations = 0
+        self.escapes = 0
+        self._temp_target = None
+        self._history.clear()
+        self._traps.clear()
+        self._follower.side = 0.0
+
+    # ----------------------------------------------------------------- one control tick
+    def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
+        """One command toward the target, and the events of this tick."""
+        x = np.array([obs.pose.x, obs.pose.y])
+        goal = np.asarray(obs.goal, dtype=float)
+        events: list[LocalEvent] = []
+        if self._mode in (Mode.DONE, Mode.GAVE_UP):
+            return self._stop(obs), events
+        to_goal = float(np.linalg.norm(goal - x))
+        if to_goal <= self.params.goal_tolerance:
+            self._mode = Mode.DONE
+            events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, (float(x[0]), float(x[1]))))
+            return self._stop(obs), events
+        obs = densified(obs, self.params.surface_spacing)
+        nearest = nearest_per_obstacle(x, obs.points, obs.clusters)
+        tick = _Tick(obs, x, goal, nearest, events)
+        f = shaped_force(self.params, x, self._target(tick), nearest, goal)
+        on_path = tuple(obs.target) != tuple(obs.goal)
+        if self._mode is Mode.APF and self._is_minimum(obs.time, x, goal, f, to_goal, on_path):
+            tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f)})
+            return self._escape(tick), events
+        return self._drive(obs, f), events
+
+    def _target(self, tick: _Tick) -> np.ndarray:
+        """Where to head this tick: the temporary target while it holds, else the
+        observation's target; a released target sends the planner back to ``APF``."""
+        obs, x = tick.obs, tick.x
+        following = self._mode is Mode.VIRTUAL and bool(self._follower.side)
+        if following:
+            self._temp_target = self._follower.target(self.params, obs, x)
+        if self._temp_target is None:
+            return np.asarray(obs.target, dtype=float)
+        released = self._release(x, obs.time) or (
+            following and self._follower.may_leave(self.params, obs, x, tick.goal)
+        )
+        if not released:
+            return self._temp_target
+        if self._mode is Mode.VIRTUAL:
+            tick.emit(EventKind.VIRTUAL_TARGET_RELEASED)
+        self._temp_target = None
+        self._follower.side = 0.0
+        self._mode = Mode.APF
+        self._history.clear()
+        return np.asarray(obs.target, dtype=float)
+
+    # ----------------------------------------------------------------- detection
+    def _is_minimum(
+        self,
+        t: float,
+        x: np.ndarray,
+        goal: np.ndarray,
+        f: np.ndarray,
+        to_goal: float,
+        on_path: bool,
+    ) -> bool:
+        """Near-zero resultant force, or no progress over ``progress_window``: toward the
+        goal when heading for it, or in distance driven when following a global path
+        (whose detours may lead away from the goal). Never within ``minimum_clearance``."""
+        p = self.params
+        self._history.append((t, to_goal, float(x[0]), float(x[1])))
+        while self._history and self._history[0][0] < t - p.progress_window:
+            self._history.popleft()
+        if to_goal < p.minimum_clearance:
+            return False
+        if norm(f) < p.min_force * max(p.field_params.k_att, EPS):
+            return True
+        t0, d0, x0, y0 = self._history[0]
+        progress = math.hypot(x[0] - x0, x[1] - y0) if on_path else d0 - to_goal
+        return t - t0 >= p.progress_window - EPS and progress < p.progress_min
+
+    # ----------------------------------------------------------------- escapes
+    def _escape(self, tick: _Tick) -> Command:
+        """Leave a minimum: annealing on a trap's first visit, else (or when it fails) a
+        virtual target; give up after ``max_escapes``, or at once for plain APF."""
+        p = self.params
+        obs, x = tick.obs, tick.x
+        trap = self._remember(x)
+        self.escapes += 1
+        self._history.clear()
+        if self.escapes > p.max_escapes:
+            self._mode = Mode.GAVE_UP
+            tick.emit(EventKind.GAVE_UP, {"escapes": self.escapes - 1.0})
+            return self._stop(obs)
+        if p.annealing and trap.visits == 1:
+            lead_point = self._try_annealing(tick)
+            if lead_point is not None:
+                self._set_target(lead_point, Mode.ESCAPE, obs.time, x)
+                return self._drive_to(tick, lead_point)
+        if p.virtual_target:
+            return self._drive_to(tick, self._place_virtual_target(tick, trap))
+        if not p.annealing:
+            # Plain APF has no way out: it stays trapped and says so once.
+            self._mode = Mode.GAVE_UP
+            tick.emit(EventKind.GAVE_UP, {"escapes": 0.0})
+            return self._stop(obs)
+        return self._drive_to(tick, tick.goal)
+
+    def _try_annealing(self, tick: _Tick) -> np.ndarray | None:
+        """Run the annealing search; the point to head for when it escaped, else None."""
+        tick.emit(EventKind.ANNEALING_STARTED)
+        result = anneal_escape(self.params, tick.obs, tick.x, tick.goal, self.rng)
+        self.annealing_iterations += result.iterations
+        iterations = float(result.iterations)
+        if not result.escaped:
+            tick.emit(EventKind.ANNEALING_FAILED, {"iterations": iterations})
+            return None
+        q = result.position
+        tick.emit(
+            EventKind.ANNEALING_ESCAPED,
+            {"iterations": iterations, "x": float(q[0]), "y": float(q[1])},
+        )
+        return lead(self.params, q, tick.goal, tick.obs.points, tick.obs.clusters)
+
+    def _place_virtual_target(self, tick: _Tick, trap: Trap) -> np.ndarray:
+        """Set a virtual target beside the trap (and start following the boundary)."""
+        p = self.params
+        x = tick.x
+        vt = virtual_target(p, tick.obs, x, tick.goal, trap)
+        tick.emit(EventKind.VIRTUAL_TARGET_SET, {"x": float(vt[0]), "y": float(vt[1])})
+        self._set_target(vt, Mode.VIRTUAL, tick.obs.time, x)
+        if p.follow_boundary:
+            self._follower.start(p, x, vt, tick.goal, trap)
+            self._temp_distance = p.follow_time * HOLD_SPEED_SHARE * self.limits.max_speed
+        return vt
+
+    def _remember(self, x: np.ndarray) -> Trap:
+        """The known trap within ``trap_radius`` of x (one more visit), or a new one."""
+        for trap in self._traps:
+            if np.linalg.norm(trap.position - x) < self.params.trap_radius:
+                trap.visits += 1
+                return trap
+        trap = Trap(x.copy())
+        self._traps.append(trap)
+        return trap
+
+    def _set_target(self, target: np.ndarray, mode: Mode, t: float, x: np.ndarray) -> None:
+        """Head for a temporary target from time t on, in ``mode``."""
+        self._temp_target = np.asarray(target, dtype=float)
+        self._temp_distance = norm(self._temp_target - x)
+        self._temp_since = t
+        self._mode = mode
+
+    def _release(self, x: np.ndarray, t: float) -> bool:
+        """A temporary target is done when reached, or after its hold time (longer for far
+        targets: ``hold_time`` plus the time to drive there at half the top speed)."""
+        assert self._temp_target is not None
+        gap = norm(self._temp_target - x)
+        speed = HOLD_SPEED_SHARE * self.limits.max_speed
+        hold = self.params.hold_time + self._temp_distance / speed
+        return gap <= self.params.release_distance or t - self._temp_since >= hold
+
+    # ----------------------------------------------------------------- motion
+    def _stop(self, obs: LocalObservation) -> Command:
+        """Brake toward standstill as fast as the limits allow (no force)."""
+        self._last_force = np.zeros(2)
+        return stop_command(obs, self.limits, self.dt)
+
+    def _drive_to(self, tick: _Tick, target: np.ndarray) -> Command:
+        """Drive along the shaped force toward ``target`` this tick."""
+        f = shaped_force(self.params, tick.x, target, tick.nearest, tick.goal)
+        return self._drive(tick.obs, f)
+
+    def _drive(self, obs: LocalObservation, f: np.ndarray) -> Command:
+        """Head along the force, braked to the free space ahead; stop when it is zero."""
+        if norm(f) < EPS:
+            return self._stop(obs)
+        self._last_force = f
+        return braked_command(self.params, obs, f, self.limits, self.dt)
