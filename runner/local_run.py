@@ -117,7 +117,7 @@ def drive(
         ),
         escapes=sum(e.kind == EventKind.ANNEALING_ESCAPED for e in pilot.events),
         wall_s=wall,
-        events=tuple(pilot.events),
+        events=tuple(sorted([*pilot.events, *state.events], key=lambda e: e.time)),
     )
 
 

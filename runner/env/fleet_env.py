@@ -212,7 +212,6 @@ class FleetEnv(ParallelEnv):
         c0 = time.perf_counter()
         self._move(actions)
         self._backend.step(self.substeps)
-        self._park()
         self.tick += 1
         t = self.time
         self._movers.advance(self.dt, positions(self.states), self._radii)
@@ -232,6 +231,7 @@ class FleetEnv(ParallelEnv):
                 s.end(Outcome.TIMEOUT, t)
         c2 = time.perf_counter()
         self._sense()
+        self._park()
         self.timings.physics += c1 - c0
         self.timings.checks += c2 - c1
         ids = [s.id for s in live]
@@ -261,7 +261,8 @@ class FleetEnv(ParallelEnv):
 
     def _park(self) -> None:
         """Stop the wheels of robots that ended (a motor keeps its last target), and take
-        robots that are done off the floor when the scenario says they leave."""
+        robots that are done off the floor when the scenario says they leave (after this
+        tick's scans, which saw them still there)."""
         assert self._backend is not None
         for s in self.states:
             if s.active or s.parked:

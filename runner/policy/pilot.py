@@ -76,7 +76,8 @@ class RobotPilot:
     global_params: dict[str, object] = field(default_factory=dict)
     #: Off, the robot drives straight at its goal and avoids nothing (tests of collisions).
     planning: bool = True
-    #: Off, a local planner that gives up ends the robot at once (no replanning).
+    #: Off, the local planner runs alone: no stall watch, no replans, and a planner that
+    #: gives up ends the robot at once.
     recover: bool = True
     bounds: tuple[float, float, float, float] | None = None
     path: np.ndarray | None = None
@@ -196,6 +197,8 @@ class RobotPilot:
         if not self.planning:
             heading = math.atan2(goal[1] - pose.y, goal[0] - pose.x)
             return heading_command(pose, velocity, heading, 1.0, self.limits, self.dt)
+        if not self.recover:
+            return self._local_step(t, pose, velocity, goal, sensed)
         if self._check_stall(t, pose):
             self.emit(EventKind.STALLED, t, {"window_s": STALL_WINDOW})
             self._recover(t, pose, goal, "stall", sensed.points)

@@ -47,7 +47,8 @@ class StackOptions:
     planning: bool = True
     #: Right of way between robots (see planners.traffic); off, robots meet as obstacles.
     traffic: bool = True
-    #: Off, a local planner that gives up ends its robot (the local planner alone).
+    #: Off, each local planner runs alone: no stall watch or replans, and one that gives up
+    #: ends its robot.
     recover: bool = True
     #: How fast (m/s) potential-field robots expect things to come at them; None keeps the
     #: planner's own default (still obstacles).
