@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 from worlds.errors import AisleError
 from worlds.yaml_lines import KeyPath, YamlDocument, format_path
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,7 @@ class ScenarioError(AisleError):
 
 
 def _type_name(value: object) -> str:
+    """How the type of a value is named in a problem message."""
     if value is None:
         return "nothing"
     if isinstance(value, bool):
@@ -209,3 +213,29 @@ def unique_names(fields: Fields, items: Mapping[KeyPath, str], what: str) -> Non
             fields.add(path, f"duplicate {what} {name!r} (first at {format_path(seen[name])})")
         else:
             seen[name] = path
+
+
+def parse_entries(
+    fields: Fields,
+    top: Mapping[str, object],
+    key: str,
+    read: Callable[[Fields, KeyPath, object], T | None],
+    min_len: int = 0,
+    limit: int | None = None,
+) -> dict[int, T]:
+    """Each entry of the top-level list ``key`` that ``read`` accepts, by its index.
+
+    An absent key gives nothing; more than ``limit`` entries is one problem and nothing.
+    """
+    if key not in top:
+        return {}
+    items = fields.sequence((key,), top[key], min_len) or []
+    if limit is not None and len(items) > limit:
+        fields.add((key,), f"{len(items)} {key}; at most {limit} are supported")
+        return {}
+    entries: dict[int, T] = {}
+    for i, item in enumerate(items):
+        entry = read(fields, (key, i), item)
+        if entry is not None:
+            entries[i] = entry
+    return entries
