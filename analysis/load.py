@@ -16,6 +16,7 @@ import json
 import math
 from array import array
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -183,52 +184,64 @@ def _scenario_text(reader: LogReader) -> str:
     return ""
 
 
+@dataclass
+class _Streams:
+    """What the log's topics hold, gathered in one pass over its messages."""
+
+    states: _States
+    calls: _Calls = field(default_factory=_Calls)
+    events: list[tuple[int, Mapping[str, Any]]] = field(default_factory=list)
+    entities: dict[str, Mapping[str, Any]] = field(default_factory=dict)
+    summary: Mapping[str, Any] | None = None
+
+
+def _read(reader: LogReader) -> _Streams:
+    """Every message of the topics analysis reads, sorted into streams."""
+    streams = _Streams(_States(reader.path))
+    topic = ""
+    t_ns = 0
+    try:
+        for topic, t_ns, msg in reader.messages(TOPICS):
+            if topic == STATE:
+                streams.states.add(t_ns, msg)
+            elif topic == TIMING:
+                streams.calls.add(msg)
+            elif topic == EVENTS:
+                streams.events.append((t_ns, msg))
+            elif topic == SCENE:
+                apply_update(streams.entities, msg)
+            else:
+                streams.summary = msg
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise CorruptLogError(
+            f"log file '{reader.path}': malformed {topic} message at t = {t_ns / 1e9:g} s ({err!r})"
+        ) from err
+    return streams
+
+
+def _events(raw: list[tuple[int, Mapping[str, Any]]], dt: float) -> tuple[LoggedEvent, ...]:
+    """The logged events, their times on the control ticks."""
+    times = tick_times(np.array([t for t, _ in raw], dtype=np.int64), dt)
+    return tuple(
+        LoggedEvent(
+            m["kind"], m.get("robot", ""), float(te), m.get("x"), m.get("y"),
+            dict(m.get("detail") or {}),
+        )
+        for (_, m), te in zip(raw, times.tolist(), strict=True)
+    )  # fmt: skip
+
+
 def load(path: str | Path) -> Episode:
     """Read one episode log; LogError (naming the file) for a file that cannot be one."""
     reader = open_log(path)
     p = reader.path
     run = reader.run
     dt = _number(p, run, "control_dt", float)
-    states = _States(p)
-    calls = _Calls()
-    raw_events: list[tuple[int, Mapping[str, Any]]] = []
-    entities: dict[str, Mapping[str, Any]] = {}
-    summary: Mapping[str, Any] | None = None
-    topic = ""
-    t_ns = 0
-    try:
-        for topic, t_ns, msg in reader.messages(TOPICS):
-            if topic == STATE:
-                states.add(t_ns, msg)
-            elif topic == TIMING:
-                calls.add(msg)
-            elif topic == EVENTS:
-                raw_events.append((t_ns, msg))
-            elif topic == SCENE:
-                apply_update(entities, msg)
-            else:
-                summary = msg
-    except (KeyError, TypeError, ValueError, AttributeError) as err:
-        raise CorruptLogError(
-            f"log file '{p}': malformed {topic} message at t = {t_ns / 1e9:g} s ({err!r})"
-        ) from err
-    ev_times = tick_times(np.array([t for t, _ in raw_events], dtype=np.int64), dt)
-    events = tuple(
-        LoggedEvent(
-            m["kind"],
-            m.get("robot", ""),
-            float(te),
-            m.get("x"),
-            m.get("y"),
-            dict(m.get("detail") or {}),
-        )
-        for (_, m), te in zip(raw_events, ev_times.tolist(), strict=True)
-    )
+    streams = _read(reader)
     infos = _infos(p, _json_field(p, run, "robots"))
-    trajectories = states.trajectories(dt)
-    robots = list(states.robots or infos)
+    robots = list(streams.states.robots or infos)
     floor = _json_field(p, run, "floor")
-    state_t = np.frombuffer(states.t_ns, dtype=np.int64)
+    state_t = np.frombuffer(streams.states.t_ns, dtype=np.int64)
     end = float(tick_times(state_t[-1:], dt)[0]) if len(state_t) else 0.0
     last = reader.last_log_time_ns
     return Episode(
@@ -243,13 +256,13 @@ def load(path: str | Path) -> Episode:
         planners=_json_field(p, run, "planners") or {},
         robots=tuple(robots),
         infos=infos,
-        trajectories=trajectories,
-        events=events,
-        timings=calls.by_robot(robots),
-        scene=map_shapes(entities),
+        trajectories=streams.states.trajectories(dt),
+        events=_events(streams.events, dt),
+        timings=streams.calls.by_robot(robots),
+        scene=map_shapes(streams.entities),
         truncated=reader.truncated,
         last_log_time_s=None if last is None else last / 1e9,
         end_time_s=end,
         message_count=reader.message_count,
-        live_summary=summary,
+        live_summary=streams.summary,
     )

@@ -107,7 +107,6 @@ _REGISTRY: dict[str, LocalPlannerInfo] = {
     )
 }
 
-DEFAULT_LOCAL_PLANNER = "apf-improved-sa-vtp"
 
 
 def local_planner_names() -> list[str]:

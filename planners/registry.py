@@ -71,7 +71,6 @@ _REGISTRY: dict[str, SearchPlanner] = {
     )
 }
 
-DEFAULT_PLANNER = "astar-improved"
 
 
 def planner_names() -> list[str]:

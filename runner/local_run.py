@@ -26,6 +26,7 @@ from worlds.world import World
 #: The id of the one robot of a local run.
 LOCAL_ROBOT = "robot"
 
+
 @dataclass(frozen=True)
 class LocalRun:
     """One start-to-goal drive of one local planner."""
@@ -100,6 +101,8 @@ def drive(
             trajectory.append((pose.x, pose.y))
     env.close()
     state = env.state_of(LOCAL_ROBOT)
+    events = tuple(sorted([*pilot.events, *state.events], key=lambda e: e.time))
+    iterations, escapes = _annealing(events)
     return LocalRun(
         planner=planner_name,
         start=start,
@@ -108,17 +111,20 @@ def drive(
         trajectory=np.asarray(trajectory),
         sim_time_s=state.end_time if state.end_time is not None else env.time,
         steps=steps,
-        annealing_iterations=int(
-            sum(
-                float(e.detail.get("iterations", 0.0))
-                for e in pilot.events
-                if e.kind in (EventKind.ANNEALING_ESCAPED, EventKind.ANNEALING_FAILED)
-            )
-        ),
-        escapes=sum(e.kind == EventKind.ANNEALING_ESCAPED for e in pilot.events),
+        annealing_iterations=iterations,
+        escapes=escapes,
         wall_s=wall,
-        events=tuple(sorted([*pilot.events, *state.events], key=lambda e: e.time)),
+        events=events,
     )
+
+
+def _annealing(events: tuple[RobotEvent, ...]) -> tuple[int, int]:
+    """Annealing iterations over every escape and failure, and the escapes."""
+    ends = [
+        e for e in events if e.kind in (EventKind.ANNEALING_ESCAPED, EventKind.ANNEALING_FAILED)
+    ]
+    iterations = int(sum(float(e.detail.get("iterations", 0.0)) for e in ends))
+    return iterations, sum(e.kind == EventKind.ANNEALING_ESCAPED for e in ends)
 
 
 def _outcome(outcome: Outcome | None, no_path: bool) -> str:

@@ -19,7 +19,6 @@ from runner.scenarios import load as load_world
 from runner.scenarios import resolve
 
 RUNS = {
-    "seed7": EpisodeOptions(),
     "seed3": EpisodeOptions(seed=3),
     "dwa": EpisodeOptions(local_planner="dwa"),
     "crash": EpisodeOptions(planning=False),
@@ -29,11 +28,14 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def episodes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, EpisodeResult]]:
-    """Each run of RUNS logged once: its log and what the runner measured live."""
+def episodes(
+    tmp_path_factory: pytest.TempPathFactory, small_run: tuple[EpisodeResult, Path]
+) -> dict[str, tuple[Path, EpisodeResult]]:
+    """Each run of RUNS logged once, and the shared run at the scenario's seed (``seed7``):
+    its log and what the runner measured live."""
     folder = tmp_path_factory.mktemp("episodes")
     text = Path(resolve("warehouse_small")).read_text(encoding="utf-8")
-    out = {}
+    out = {"seed7": (small_run[1], small_run[0])}
     for name, options in RUNS.items():
         path = folder / f"{name}.mcap"
         out[name] = (path, run_episode(load_world("warehouse_small"), options, path, text))
@@ -48,7 +50,7 @@ def aisle(capsys: pytest.CaptureFixture, *argv: str) -> tuple[int, str, str]:
     return status, got.out, got.err
 
 
-@pytest.mark.parametrize("name", list(RUNS))
+@pytest.mark.parametrize("name", ["seed7", *RUNS])
 def test_recomputed_figures_equal_the_live_ones(episodes, name: str) -> None:
     path, live = episodes[name]
     a = analyse(load(path))

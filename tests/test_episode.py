@@ -38,12 +38,6 @@ def _episode(name: str, out: Path | None, **options: object) -> EpisodeResult:
     return run_episode(load(path), EpisodeOptions(**options), out, Path(path).read_text())
 
 
-@pytest.fixture(scope="module")
-def small_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[EpisodeResult, Path]:
-    out = tmp_path_factory.mktemp("episode") / "small.mcap"
-    return _episode("warehouse_small", out), out
-
-
 def test_every_robot_of_warehouse_small_reaches_its_goals_without_collision(small_run):
     result, _ = small_run
     assert [r.outcome for r in result.robots] == ["reached"] * 3
@@ -109,10 +103,11 @@ def _content(path: Path) -> str:
     return digest.hexdigest()
 
 
-def test_same_scenario_and_seed_give_the_same_messages(tmp_path):
+def test_same_scenario_and_seed_give_the_same_messages_from_one_shared_world(tmp_path):
     a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
-    _episode("warehouse_small", a, max_time=8.0)
-    _episode("warehouse_small", b, max_time=8.0)
+    world = load("warehouse_small")  # an episode leaves nothing behind in its world
+    run_episode(world, EpisodeOptions(max_time=8.0), a)
+    run_episode(world, EpisodeOptions(max_time=8.0), b)
     assert _content(a) == _content(b)
 
 
@@ -286,7 +281,10 @@ def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision():
     assert result.fleet.deadlocks == 0
 
 
-QUICK = sorted(p.stem for p in shipped_scenarios() if p.stem != "warehouse_large")
+#: warehouse_small's whole run is the shared ``small_run``; warehouse_large is slow.
+QUICK = sorted(
+    p.stem for p in shipped_scenarios() if p.stem not in ("warehouse_large", "warehouse_small")
+)
 
 
 @pytest.mark.parametrize("name", QUICK)

@@ -160,7 +160,8 @@ class EpisodeSettings:
 
 @dataclass(frozen=True)
 class PlannerChoice:
-    """Which global and local planner a robot runs, with parameter overrides."""
+    """Which global and local planner a robot runs, with parameter overrides. The defaults
+    here are Aisle's defaults everywhere: the paper's improved A* and its full local stack."""
 
     global_planner: str = "astar-improved"
     local_planner: str = "apf-improved-sa-vtp"
