@@ -18,6 +18,7 @@ from planners.metrics import path_length, trajectory_turns
 from planners.outcomes import EventKind, Outcome
 from robots.spec import RobotSpec
 from runner.env import FleetEnv
+from runner.env.checks import on_floor
 from runner.env.state import RobotEvent
 from runner.policy.stack import PlannerStack, StackOptions
 from worlds.scenario import Pose2D, RobotConfig
@@ -134,12 +135,6 @@ def _outcome(outcome: Outcome | None, no_path: bool) -> str:
     return str(outcome or Outcome.TIMEOUT)
 
 
-def on_floor(world: World, xy: tuple[float, float], radius: float) -> bool:
-    """True when a disc of ``radius`` at ``xy`` lies on the floor."""
-    w, h = world.scenario.floor.size
-    return radius <= xy[0] <= w - radius and radius <= xy[1] <= h - radius
-
-
 def sample_pairs(
     world: World,
     radius: float,
@@ -153,7 +148,8 @@ def sample_pairs(
     grid = world.inflated_grid(radius + clearance)
     centres = grid.cell_to_world(np.argwhere(np.ones(grid.occupied.shape, bool))[:, ::-1])
     margin = radius + clearance
-    inside = np.array([on_floor(world, (float(x), float(y)), margin) for x, y in centres])
+    floor = world.scenario.floor.size
+    inside = np.array([on_floor(floor, float(x), float(y), margin) for x, y in centres])
     free = ~grid.occupied & inside.reshape(grid.occupied.shape)
     labels, _ = ndimage.label(free)
     free = np.argwhere(labels > 0)

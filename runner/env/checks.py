@@ -23,6 +23,12 @@ OFF_FLOOR_SPACING = 10.0
 FLOOR_EDGE = "floor_edge"
 
 
+def on_floor(floor: tuple[float, float], x: float, y: float, radius: float) -> bool:
+    """True when a disc of ``radius`` at (x, y) lies on the floor (its edge is a wall)."""
+    w, h = floor
+    return radius <= x <= w - radius and radius <= y <= h - radius
+
+
 def positions(robots: Sequence[RobotState]) -> np.ndarray:
     """(N, 2) where each robot physically is: its pose, or far off the floor once it left."""
     return np.array(
@@ -55,10 +61,8 @@ def check_fleet(
         hits.setdefault(a_id, []).append(b_id)
         if b_id in by_id:
             hits.setdefault(b_id, []).append(a_id)
-    w, h = floor
     for r in robots:
-        radius = r.spec.radius
-        if r.active and not (radius <= r.pose.x <= w - radius and radius <= r.pose.y <= h - radius):
+        if r.active and not on_floor(floor, r.pose.x, r.pose.y, r.spec.radius):
             hits.setdefault(r.id, []).append(FLOOR_EDGE)
     for robot_id, others in hits.items():
         r = by_id[robot_id]
