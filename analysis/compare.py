@@ -89,6 +89,8 @@ ROBOT_METRICS: tuple[Metric, ...] = (
     Metric("annealing iterations", lambda r: r.annealing_iterations, 0, 0),
     Metric("virtual targets", lambda r: r.virtual_targets, 0, 0),
     Metric("replans", lambda r: r.replans, -1, 0),
+    Metric("safety slowdowns", lambda r: r.safety_slowdowns, -1, 0),
+    Metric("safety stops", lambda r: r.safety_stops, -1, 0),
 )
 PLANNING_METRICS: tuple[Metric, ...] = (
     Metric("global plan median (ms)", lambda p: p.global_median_s * 1e3, -1, 2),

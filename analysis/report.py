@@ -118,12 +118,13 @@ ROBOT_COLUMNS: dict[str, tuple[str, Callable[[RobotMetrics], str]]] = {
     "escapes": ("escapes (iter)", lambda r: f"{r.escapes} ({r.annealing_iterations})"),
     "virtual": ("virtual", lambda r: str(r.virtual_targets)),
     "replans": ("replans", lambda r: str(r.replans)),
+    "safety": ("safety slow/stop", lambda r: f"{r.safety_slowdowns}/{r.safety_stops}"),
 }
 
 #: The shorter table `aisle run` prints as an episode ends: progress, motion and safety.
 RUN_COLUMNS = (
     "robot", "outcome", "tasks", "length", "turns", "time", "collisions", "min_clear", "replans",
-    "minima",
+    "minima", "safety",
 )  # fmt: skip
 
 
@@ -142,7 +143,8 @@ def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
     return (
         f"fleet: {f.arrived}/{f.robots} arrived{rate}, makespan {f.makespan_s:.2f} s, "
         f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
-        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks"
+        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks, "
+        f"{f.interventions} safety interventions"
     )
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.metrics import path_length, smoothness, trajectory_turns
-from planners.outcomes import OUTCOMES, Outcome
+from planners.outcomes import OUTCOMES, EventKind, Outcome
 
 
 def run_samples(modes: Sequence[str]) -> np.ndarray:
@@ -49,6 +49,9 @@ class RobotMetrics:
     annealing_iterations: int
     virtual_targets: int
     replans: int
+    #: The safety layer's interventions: commands slowed, and commands stopped.
+    safety_slowdowns: int = 0
+    safety_stops: int = 0
 
     @property
     def arrived(self) -> bool:
@@ -96,6 +99,8 @@ def robot_metrics(
         annealing_iterations=int(annealing_iterations),
         virtual_targets=kinds.count("virtual_target_set"),
         replans=kinds.count("replan"),
+        safety_slowdowns=kinds.count(EventKind.SAFETY_SLOW),
+        safety_stops=kinds.count(EventKind.SAFETY_STOP),
     )
 
 
@@ -113,6 +118,8 @@ class FleetMetrics:
     collisions: int
     deadlocks: int
     duration_s: float
+    #: The safety layer's interventions over the fleet (slowdowns and stops).
+    interventions: int = 0
 
 
 def fleet_metrics(
@@ -135,4 +142,5 @@ def fleet_metrics(
         collisions=sum(r.collisions for r in robots),
         deadlocks=int(deadlocks),
         duration_s=float(duration_s),
+        interventions=sum(r.safety_slowdowns + r.safety_stops for r in robots),
     )

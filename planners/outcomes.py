@@ -44,7 +44,13 @@ class EventKind(StrEnum):
     TASK_DONE = "task_done"
     TIMEOUT = "timeout"
     DEADLOCK = "deadlock"
+    SAFETY_SLOW = "safety_slow"
+    SAFETY_STOP = "safety_stop"
 
+
+#: The safety layer's interventions: a command slowed, or stopped, before it could lead to
+#: contact.
+SAFETY_EVENTS: frozenset[EventKind] = frozenset({EventKind.SAFETY_SLOW, EventKind.SAFETY_STOP})
 
 #: The kinds a local planner may emit from its ``step``.
 LOCAL_EVENT_KINDS: tuple[EventKind, ...] = (

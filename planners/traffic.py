@@ -5,8 +5,9 @@ other both brake late, and nose into each other. A fleet manager knows every rob
 so it can give way cleanly: a robot waits while a robot of higher priority is in the cone
 ahead of it, closer (surface to surface) than both need to stop plus a margin. The robot
 with the right of way drives on and its local planner steers round the one that waits. A
-robot that has waited ``patience`` seconds takes the way itself for as long again, so no
-pair waits forever.
+robot that has waited ``patience`` seconds is told to find another way (its pilot replans
+round the robots it senses) and is let go for as long again, so no pair waits forever;
+it never pushes: the safety layer still keeps it from driving into anyone.
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ class RightOfWay:
     count: int
     _waited: np.ndarray | None = None
     _bold_until: np.ndarray | None = None
+    #: (N,) True for the robots that ran out of patience at the last call.
+    tired: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         """Start with no robot having waited or been given way."""
@@ -87,4 +90,5 @@ class RightOfWay:
         tired = self._waited >= p.patience
         self._bold_until = np.where(tired, t + p.patience, self._bold_until)
         self._waited[tired] = 0.0
+        self.tired = tired
         return wait

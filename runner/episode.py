@@ -56,6 +56,8 @@ class EpisodeOptions:
     traffic: bool = True
     #: Real-time pacing for the GUI (sleep so sim time runs no faster than wall time).
     realtime: bool = False
+    #: The safety layer between local planners and wheels; None keeps the scenario's.
+    safety: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -114,9 +116,10 @@ def run_episode(
     env = FleetEnv(world, "pybullet", max_time=options.max_time, drive=options.drive,
                    gui=options.gui)  # fmt: skip
     seed = world.scenario.seed if options.seed is None else int(options.seed)
+    safety = world.scenario.episode.safety if options.safety is None else options.safety
     stack_options = StackOptions(
         options.global_planner, options.local_planner, planning=options.planning,
-        traffic=options.traffic,
+        traffic=options.traffic, safety=safety,
     )  # fmt: skip
     stack = PlannerStack(env, stack_options, robot_generators(seed, len(env.possible_agents)))
     stack.warm_up()

@@ -156,6 +156,9 @@ class EpisodeSettings:
     control_rate: float = 20.0
     max_time: float = 120.0
     on_done: Literal["stay", "leave"] = "stay"
+    #: The safety layer between every local planner and the wheels (off: a planner's raw
+    #: behaviour, for studies).
+    safety: bool = True
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="kinematic: integrate the unicycle model (default, deterministic); wheels: "
         "velocity motors on the wheel joints",
     )
+    p.add_argument(
+        "--no-safety",
+        dest="safety",
+        action="store_false",
+        default=None,
+        help="switch the safety layer off (it slows or stops any command that could lead to "
+        "contact), to study a planner's raw behaviour",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument(
@@ -157,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
         gui=args.gui,
         drive=args.drive,
         realtime=args.gui,
+        safety=args.safety,
     )
     progress, live = (None, False)
     if not args.quiet:

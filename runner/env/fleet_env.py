@@ -52,6 +52,10 @@ PENALTY_COLLISION = 100.0
 #: Sim time is compared with the limit to this slack, so float steps do not add a tick.
 TIME_SLACK = 1e-9
 
+#: The columns of the fleet array in every robot's info: pose, speed, disc radius, whether
+#: the robot is on the floor (it has not left) and whether it still runs.
+FLEET_COLUMNS = ("x", "y", "yaw", "v", "radius", "on_floor", "active")
+
 _EMPTY_SCAN = Scan(np.empty(0), np.empty(0), np.empty((0, 2)), np.empty(0, dtype=np.int64))
 
 
@@ -169,6 +173,7 @@ class FleetEnv(ParallelEnv):
             for r in self.robot_configs
         )  # fmt: skip
         self._by_id = {s.id: s for s in self.states}
+        self._index = {s.id: i for i, s in enumerate(self.states)}
         self._radii = np.array([s.spec.radius for s in self.states])
         self._backend = make_backend(
             self.backend_name, self.world, self.physics_dt, self.drive, self.gui
@@ -324,8 +329,10 @@ class FleetEnv(ParallelEnv):
 
     def _infos(self, ids: Sequence[str]) -> dict[str, dict[str, Any]]:
         """What a planner needs beyond the observation: the scan's world points and beams,
-        whether it is new this tick, the task queue's progress and the robot's status."""
+        whether it is new this tick, the task queue's progress, the robot's status, and the
+        fleet as the robots share it (one array for all, see :data:`FLEET_COLUMNS`)."""
         t = self.time
+        fleet = self._fleet()
         return {
             rid: {
                 "time": t,
@@ -334,9 +341,22 @@ class FleetEnv(ParallelEnv):
                 "task": self._by_id[rid].task_index,
                 "tasks": len(self._by_id[rid].tasks),
                 "status": self._by_id[rid].status,
+                "fleet": fleet,
+                "index": self._index[rid],
             }
             for rid in ids
         }
+
+    def _fleet(self) -> np.ndarray:
+        """(N, 7) every robot in ``possible_agents`` order: see :data:`FLEET_COLUMNS`."""
+        return np.array(
+            [
+                (s.pose.x, s.pose.y, s.pose.yaw, s.velocity.v, s.spec.radius, not s.left,
+                 s.active)
+                for s in self.states
+            ],
+            dtype=float,
+        ).reshape(-1, len(FLEET_COLUMNS))  # fmt: skip
 
     def render(self) -> np.ndarray | None:
         """A top-down RGB picture of the floor (``render_mode="rgb_array"``), else None."""

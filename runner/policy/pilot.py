@@ -164,6 +164,13 @@ class RobotPilot:
             return
         self._plan(t, pose, goal, reason, points, all_sensed=True)
 
+    def find_another_way(
+        self, t: float, pose: Pose2D, goal: tuple[float, float], points: np.ndarray
+    ) -> None:
+        """Out of patience while giving way: replan round everything it senses (the robot it
+        waits for among them), instead of driving on into it."""
+        self._plan(t, pose, goal, "give_way", points, all_sensed=True)
+
     def _check_stall(self, t: float, pose: Pose2D) -> bool:
         """Track displacement over :data:`STALL_WINDOW`; True when the robot has stalled."""
         h = self._history

@@ -19,6 +19,7 @@ from planners import grid_search, smoothing
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import Command
 from planners.outcomes import EventKind
+from planners.safety import SafetyLayer, SafetyMap, SafetyParams, stopping_discs
 from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
@@ -53,6 +54,9 @@ class StackOptions:
     #: How fast (m/s) potential-field robots expect things to come at them; None keeps the
     #: planner's own default (still obstacles).
     approach_speed: float | None = FLEET_APPROACH_SPEED
+    #: The safety layer between every local planner and the wheels (planners.safety); off,
+    #: for studies of a planner's raw behaviour. It needs ``planning``.
+    safety: bool = True
 
 
 @dataclass(frozen=True)
@@ -94,6 +98,14 @@ class PlannerStack:
                 choice.global_planner if options.follow_path else None,
                 dict(choice.global_params), options.planning, options.recover, bounds,
             )  # fmt: skip
+        self.safety: dict[str, SafetyLayer] = {}
+        if options.safety and options.planning:
+            shared = SafetyMap(env.world.grid, sc.floor.size)
+            self.safety = {
+                rid: SafetyLayer(p.spec.radius, p.limits, env.dt, SafetyParams(), shared)
+                for rid, p in self.pilots.items()
+            }
+        self._last_intervention: dict[str, EventKind | None] = dict.fromkeys(self.ids)
         self._rule = RightOfWay(TrafficParams(), len(self.ids))
         self._radii = np.array([p.spec.radius for p in self.pilots.values()])
         self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
@@ -151,17 +163,57 @@ class PlannerStack:
         waits = self._waits(obs, poses, t)
         actions: dict[str, Command] = {}
         give_up: list[str] = []
+        tired = self._tired()
+        discs, owners = self._stopping_discs(infos[live[0]]["fleet"])
         for rid in live:
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
             velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
             goal = (float(o["goal"][0]), float(o["goal"][1]))
             sensed = Sensed.of(info, int(pilot.spec.lidar.beams))
-            actions[rid] = pilot.act(
+            if rid in tired:
+                pilot.find_another_way(t, poses[rid], goal, sensed.points)
+            cmd = pilot.act(
                 t, poses[rid], velocity, goal, int(info["task"]), sensed, waits.get(rid, False)
             )
+            if rid in self.safety:
+                others = discs[owners != int(info["index"])]
+                cmd = self._guard(rid, t, poses[rid], velocity, cmd, sensed.points, others)
+            actions[rid] = cmd
             if pilot.gave_up:
                 give_up.append(rid)
         return Decision(actions, give_up)
+
+    def _tired(self) -> set[str]:
+        """The robots the right-of-way rule just let go after they ran out of patience."""
+        tired = self._rule.tired
+        if tired is None or not self.options.traffic:
+            return set()
+        return {rid for rid, flag in zip(self.ids, tired, strict=True) if flag}
+
+    def _stopping_discs(self, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every robot on the floor as the discs it may cover before it stops, and whose
+        (ended robots stand still)."""
+        if not self.safety:
+            return np.empty((0, 3)), np.empty(0, dtype=np.int64)
+        on = np.flatnonzero(fleet[:, 5] > 0)
+        speed = np.where(fleet[on, 6] > 0, fleet[on, 3], 0.0)
+        discs, owner = stopping_discs(
+            fleet[on, :2], fleet[on, 2], speed, fleet[on, 4], self._accels[on], self._dt
+        )
+        return discs, on[owner]
+
+    def _guard(
+        self, rid: str, t: float, pose: Pose2D, velocity: Command, cmd: Command,
+        points: np.ndarray, discs: np.ndarray,
+    ) -> Command:  # fmt: skip
+        """The command through the robot's safety layer; a new intervention is an event."""
+        verdict = self.safety[rid].check(pose, velocity, cmd, points, discs)
+        last = self._last_intervention[rid]
+        if verdict.kind is not None and verdict.kind != last:
+            detail = {"free_m": verdict.free, "asked_v": verdict.asked, "v": verdict.command.v}
+            self.pilots[rid].emit(verdict.kind, t, detail)
+        self._last_intervention[rid] = verdict.kind
+        return verdict.command
 
     def _waits(
         self, obs: Mapping[str, dict[str, np.ndarray]], poses: Mapping[str, Pose2D], t: float
