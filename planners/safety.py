@@ -17,12 +17,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planners.local_types import Command
 from planners.outcomes import EventKind
 from robots.kinematics import UnicycleLimits, limit_command
-from worlds.grid import OccupancyGrid
 from worlds.scenario import Pose2D
 
 #: Speeds below this (m/s) count as standing still.
@@ -61,37 +59,37 @@ class Verdict:
 
 
 class SafetyMap:
-    """The static map as discs the safety layer checks: the blocked cells that border free
-    ones, each as the disc round the cell (half its diagonal, so the true surface inside the
-    cell lies within it), and the floor's edge; built once per world, shared by its robots."""
+    """The static map as the safety layer checks it: every obstacle's outline and the
+    floor's edge as segments (x0, y0, x1, y1), exact, so the layer keeps its margin to the
+    true surface; built once per world, shared by its robots."""
 
-    def __init__(self, grid: OccupancyGrid, floor: tuple[float, float]) -> None:
-        """Outline the grid's obstacles and the floor's edge as points."""
-        occ = grid.occupied
-        free = ~occ
-        edge = np.zeros_like(occ)
-        edge[1:, :] |= free[:-1, :]
-        edge[:-1, :] |= free[1:, :]
-        edge[:, 1:] |= free[:, :-1]
-        edge[:, :-1] |= free[:, 1:]
-        iy, ix = np.nonzero(occ & edge)
-        cells = np.column_stack([ix, iy])
-        outline = grid.cell_to_world(cells) if len(cells) else np.empty((0, 2))
-        w, h = floor
-        n = max(2, math.ceil(max(w, h) / grid.resolution) + 1)
-        xs, ys = np.linspace(0.0, w, n), np.linspace(0.0, h, n)
-        border = np.vstack([
-            np.column_stack([xs, np.zeros(n)]), np.column_stack([xs, np.full(n, h)]),
-            np.column_stack([np.zeros(n), ys]), np.column_stack([np.full(n, w), ys]),
-        ])  # fmt: skip
-        self.points = np.vstack([np.asarray(outline, dtype=float).reshape(-1, 2), border])
-        #: Every point's disc radius (m).
-        self.radius = grid.resolution * math.sqrt(0.5)
-        self._tree = cKDTree(self.points)
+    def __init__(self, segments: np.ndarray) -> None:
+        """Keep the (S, 4) segments and their bounding boxes for the range prefilter."""
+        self.segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+        self._lo = np.minimum(self.segments[:, :2], self.segments[:, 2:])
+        self._hi = np.maximum(self.segments[:, :2], self.segments[:, 2:])
 
     def near(self, x: float, y: float, reach: float) -> np.ndarray:
-        """(K, 2) map points within ``reach`` of (x, y)."""
-        return self.points[self._tree.query_ball_point((x, y), reach)]
+        """(K, 4) the segments whose bounding box meets the square of half-side ``reach``."""
+        keep = (
+            (self._lo[:, 0] <= x + reach)
+            & (self._hi[:, 0] >= x - reach)
+            & (self._lo[:, 1] <= y + reach)
+            & (self._hi[:, 1] >= y - reach)
+        )
+        return self.segments[keep]
+
+
+def segment_distances(centres: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """(M, S) distance from each centre (M, 2) to each segment (S, 4)."""
+    a, b = segments[:, :2], segments[:, 2:]
+    ab = b - a
+    length2 = np.maximum((ab * ab).sum(axis=1), 1e-18)
+    rel = centres[:, None, :] - a[None, :, :]
+    t = np.clip((rel * ab[None, :, :]).sum(axis=2) / length2[None, :], 0.0, 1.0)
+    closest = a[None, :, :] + t[..., None] * ab[None, :, :]
+    d = centres[:, None, :] - closest
+    return np.hypot(d[..., 0], d[..., 1])
 
 
 def stopping_discs(
@@ -144,12 +142,12 @@ class SafetyLayer:
         discs: np.ndarray | None = None,
     ) -> Verdict:
         """The command to drive: ``cmd`` itself when the robot can still stop in time after
-        one tick of it, else slowed or stopped. ``points`` (N, 2) are sensed obstacle points,
-        ``discs`` (K, 3) other robots' stopping discs (x, y, r)."""
+        one tick of it, else slowed, or braked along the arc it is on (where the last check
+        found room to stop). ``points`` (N, 2) are sensed obstacle points, ``discs`` (K, 3)
+        other robots' stopping discs (x, y, r)."""
         lim, dt = self.limits, self.dt
         reached = limit_command(cmd, velocity, lim, dt)
-        braking = max(lim.min_speed, velocity.v - lim.max_accel * dt)
-        if reached.v <= braking + STILL or reached.v <= STILL:
+        if reached.v <= STILL:
             return Verdict(cmd)
         reach = self.stopping_distance(reached.v) + self.params.step
         obstacles = self._obstacles(pose, points, discs, reach)
@@ -158,48 +156,73 @@ class SafetyLayer:
             return Verdict(cmd)
         a = lim.max_accel
         safe = a * (math.sqrt(dt * dt + 2.0 * free / a) - dt) if free > 0 else 0.0
-        kind = EventKind.SAFETY_STOP if safe < STILL else EventKind.SAFETY_SLOW
-        v = max(braking, min(safe, reached.v)) if safe >= STILL else braking
-        return Verdict(Command(v, cmd.omega), kind, free, reached.v)
+        braking = max(lim.min_speed, velocity.v - a * dt)
+        if safe >= max(braking, STILL):
+            slowed = Command(safe, cmd.omega)
+            driven = limit_command(slowed, velocity, lim, dt)
+            # A slower speed at the same turn rate is a tighter arc: check the one driven.
+            if self.stopping_distance(driven.v) <= self._free_distance(
+                pose, driven, obstacles, reach
+            ):
+                return Verdict(slowed, EventKind.SAFETY_SLOW, free, reached.v)
+        return Verdict(self._brake(velocity, braking), EventKind.SAFETY_STOP, free, reached.v)
+
+    def _brake(self, velocity: Command, braking: float) -> Command:
+        """Brake as hard as the robot can along the arc it drives now: the curvature kept,
+        so it stays on the path the last check found room to stop on."""
+        if velocity.v <= STILL or braking <= STILL:
+            return Command(0.0, 0.0)
+        return Command(0.0, velocity.omega * braking / velocity.v)
 
     def _obstacles(
         self, pose: Pose2D, points: np.ndarray, discs: np.ndarray | None, reach: float
-    ) -> np.ndarray:
-        """(N, 3) everything within reach as discs: sensed and map points (r = 0) and the
-        other robots' stopping discs."""
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Everything within reach: (N, 3) discs (sensed points with r = 0, the other robots'
+        stopping discs) and (S, 4) the static map's segments."""
         reach_all = reach + self.radius + self.params.margin
         parts = []
         if len(points):
             close = np.hypot(points[:, 0] - pose.x, points[:, 1] - pose.y) <= reach_all
             parts.append(np.column_stack([points[close], np.zeros(int(close.sum()))]))
-        if self.static is not None:
-            near = self.static.near(pose.x, pose.y, reach_all + self.static.radius)
-            if len(near):
-                parts.append(np.column_stack([near, np.full(len(near), self.static.radius)]))
         if discs is not None and len(discs):
-            parts.append(np.asarray(discs, dtype=float))
-        return np.vstack(parts) if parts else np.empty((0, 3))
+            d = np.asarray(discs, dtype=float)
+            close = np.hypot(d[:, 0] - pose.x, d[:, 1] - pose.y) <= reach_all + d[:, 2]
+            parts.append(d[close])
+        found = np.vstack(parts) if parts else np.empty((0, 3))
+        segments = (
+            self.static.near(pose.x, pose.y, reach_all) if self.static else np.empty((0, 4))
+        )
+        return found, segments
 
     def _free_distance(
-        self, pose: Pose2D, reached: Command, obstacles: np.ndarray, reach: float
+        self,
+        pose: Pose2D,
+        reached: Command,
+        obstacles: tuple[np.ndarray, np.ndarray],
+        reach: float,
     ) -> float:
         """Arc length (m) the robot can drive along the command's arc before it would come
         closer than the margin to anything it is not already closer to."""
-        if len(obstacles) == 0:
+        discs, segments = obstacles
+        if len(discs) == 0 and len(segments) == 0:
             return math.inf
         step = self.params.step
         s = np.arange(step, reach + step, step)
-        kappa = reached.omega / reached.v
-        centres = _arc(pose, kappa, s)
-        ox, oy, orad = obstacles[:, 0], obstacles[:, 1], obstacles[:, 2]
-        now = np.hypot(ox - pose.x, oy - pose.y) - orad - self.radius
-        allowed = np.minimum(self.params.margin, now) - 1e-9
-        gaps = (
-            np.hypot(centres[:, 0, None] - ox[None, :], centres[:, 1, None] - oy[None, :])
-            - orad[None, :]
-            - self.radius
+        centres = _arc(pose, reached.omega / reached.v, s)
+        here = np.array([[pose.x, pose.y]])
+        ox, oy, orad = discs[:, 0], discs[:, 1], discs[:, 2]
+        now = np.concatenate(
+            [np.hypot(ox - pose.x, oy - pose.y) - orad, segment_distances(here, segments)[0]]
         )
-        bad = (gaps < allowed[None, :]).any(axis=1)
+        ahead = np.hstack(
+            [
+                np.hypot(centres[:, 0, None] - ox[None, :], centres[:, 1, None] - oy[None, :])
+                - orad[None, :],
+                segment_distances(centres, segments),
+            ]
+        )
+        allowed = np.minimum(self.params.margin, now - self.radius) - 1e-9
+        bad = (ahead - self.radius < allowed[None, :]).any(axis=1)
         if not bad.any():
             return math.inf
         first = int(np.argmax(bad))

@@ -69,6 +69,7 @@ def drive(
     rng: np.random.Generator,
     max_time: float = 60.0,
     global_planner: str | None = None,
+    safety: bool = True,
     **overrides: object,
 ) -> LocalRun:
     """Drive from ``start`` to ``goal`` with one local planner until it ends or time runs out.
@@ -76,13 +77,14 @@ def drive(
     The robot is alone on the planar backend of the fleet environment and senses every
     control tick. With ``global_planner`` it first plans on the grid inflated by its radius
     and the local planner's target is a lookahead point on that path; otherwise it heads
-    straight for the goal. A local planner that gives up ends the run.
+    straight for the goal. A local planner that gives up ends the run. With ``safety``
+    the safety layer stands between the planner and the wheels.
     """
     robot = RobotConfig(LOCAL_ROBOT, spec.name, start, (goal,))
     env = FleetEnv(world, "planar", robots=(robot,), moving=(), max_time=max_time, scan_every=1)
     options = StackOptions(
         global_planner, planner_name, overrides, follow_path=global_planner is not None,
-        traffic=False, recover=False, approach_speed=None,
+        traffic=False, recover=False, approach_speed=None, safety=safety,
     )  # fmt: skip
     stack = PlannerStack(env, options, [rng])
     pilot = stack.pilots[LOCAL_ROBOT]

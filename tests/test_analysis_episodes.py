@@ -21,7 +21,7 @@ from runner.scenarios import resolve
 RUNS = {
     "seed3": EpisodeOptions(seed=3),
     "dwa": EpisodeOptions(local_planner="dwa"),
-    "crash": EpisodeOptions(planning=False),
+    "crash": EpisodeOptions(planning=False, safety=False),
     "timeout": EpisodeOptions(max_time=5.0),
 }
 PNG = b"\x89PNG\r\n\x1a\n"

@@ -128,7 +128,8 @@ def test_an_injected_collision_is_detected_and_logged(tmp_path):
     scenario = tmp_path / "head_on.yaml"
     scenario.write_text(HEAD_ON)
     out = tmp_path / "head_on.mcap"
-    result = run_episode(load(scenario), EpisodeOptions(planning=False), out, HEAD_ON)
+    options = EpisodeOptions(planning=False, safety=False)
+    result = run_episode(load(scenario), options, out, HEAD_ON)
     assert [r.outcome for r in result.robots] == ["collided", "collided"]
     assert result.fleet.collisions == 2 and not result.success
     assert all(r.min_clearance_m <= 0 for r in result.robots)
@@ -137,6 +138,21 @@ def test_an_injected_collision_is_detected_and_logged(tmp_path):
     assert hits == {("a", "b"), ("b", "a")}
     (met,) = {e["time"] for e in events if e["kind"] == "collision"}
     assert 1.0 < met < 4.0  # 5.4 m apart, both at up to 1.2 m/s
+
+
+def test_the_safety_layer_stops_robots_driven_straight_at_each_other(tmp_path):
+    scenario = tmp_path / "head_on.yaml"
+    scenario.write_text(HEAD_ON)
+    out = tmp_path / "head_on.mcap"
+    result = run_episode(load(scenario), EpisodeOptions(planning=False, max_time=8.0), out)
+    assert result.fleet.collisions == 0
+    assert [r.outcome for r in result.robots] == ["timeout", "timeout"]  # face to face
+    assert all(0.0 < r.min_clearance_m < 0.2 for r in result.robots)
+    assert all(r.safety_slowdowns + r.safety_stops >= 1 for r in result.robots)
+    events = [m.message for m in open_log(out).messages([topics.EVENTS])]
+    stops = [e for e in events if e["kind"] in ("safety_slow", "safety_stop")]
+    assert {e["robot"] for e in stops} == {"a", "b"}
+    assert all(e["detail"]["free_m"] < 2.0 for e in stops)
 
 
 def test_wheels_drive_moves_the_robots_with_motors():
@@ -154,7 +170,7 @@ def test_aisle_run_prints_the_table_and_exits_zero(tmp_path, capsys):
     head = text.splitlines()[1].split("  ")
     assert [h.strip() for h in head if h] == [
         "robot", "outcome", "tasks", "length (m)", "turns", "time (s)", "collisions",
-        "min clear (m)", "replans", "minima",
+        "min clear (m)", "replans", "minima", "safety slow/stop",
     ]  # fmt: skip
     assert "fleet: 3/3 arrived, makespan" in text
     assert open_log(out).message_count > 1000

@@ -70,6 +70,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="plan a global path first with this planner (e.g. astar-improved) and follow "
         "it with a lookahead target; default: head straight for the goal",
     )
+    p.add_argument(
+        "--no-safety",
+        dest="safety",
+        action="store_false",
+        help="switch the safety layer off: the local planner's commands reach the wheels as "
+        "they are",
+    )
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw trajectories and minima")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
@@ -107,6 +114,7 @@ def _drive_all(
             run_k = drive(
                 world, spec, name, start, goal, rng,
                 max_time=args.max_time, global_planner=args.global_planner,
+                safety=args.safety,
             )  # fmt: skip
             runs.append(run_k)
             if show and (k + 1) % 20 == 0:

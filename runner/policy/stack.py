@@ -24,6 +24,7 @@ from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
 from runner.env import FleetEnv
+from runner.env.backends import lidar_for
 from runner.policy.pilot import RobotPilot, Sensed
 from worlds.scenario import PlannerChoice, Pose2D
 
@@ -55,7 +56,7 @@ class StackOptions:
     #: planner's own default (still obstacles).
     approach_speed: float | None = FLEET_APPROACH_SPEED
     #: The safety layer between every local planner and the wheels (planners.safety); off,
-    #: for studies of a planner's raw behaviour. It needs ``planning``.
+    #: for studies of a planner's raw behaviour.
     safety: bool = True
 
 
@@ -99,8 +100,8 @@ class PlannerStack:
                 dict(choice.global_params), options.planning, options.recover, bounds,
             )  # fmt: skip
         self.safety: dict[str, SafetyLayer] = {}
-        if options.safety and options.planning:
-            shared = SafetyMap(env.world.grid, sc.floor.size)
+        if options.safety:
+            shared = SafetyMap(lidar_for(env.world).segments)
             self.safety = {
                 rid: SafetyLayer(p.spec.radius, p.limits, env.dt, SafetyParams(), shared)
                 for rid, p in self.pilots.items()
