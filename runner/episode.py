@@ -176,6 +176,7 @@ def _loop(
         _sample(env, stack, history)
         log.tick()
     t = env.time
+    timings.safety = stack.safety_seconds
     robots = tuple(_metrics(s, stack, history[s.id], t) for s in env.states)
     fleet = fleet_metrics(robots, t, stack.deadlocks)
     c5 = time.perf_counter()

@@ -289,11 +289,13 @@ def test_on_done_must_be_stay_or_leave(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision():
-    """About three minutes: the whole of warehouse_large (run with ``pytest -m slow``)."""
-    result = _episode("warehouse_large", None)
+@pytest.mark.parametrize("seed", [0, 1, 2, 6, 13])
+def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision(seed):
+    """About two minutes a seed: the whole of warehouse_large (``pytest -m slow``), on seeds
+    1 and 2, where robots touched before the safety layer, and three more."""
+    result = _episode("warehouse_large", None, seed=seed)
     assert result.fleet.collisions == 0
-    assert result.fleet.arrived >= 48
+    assert result.fleet.arrived == 50
     assert result.fleet.deadlocks == 0
 
 

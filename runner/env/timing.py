@@ -7,10 +7,12 @@ from dataclasses import dataclass
 
 @dataclass
 class StageTimes:
-    """Wall seconds spent moving bodies, sensing, planning, checking and logging."""
+    """Wall seconds spent moving bodies, sensing, planning, checking and logging; ``safety``
+    is the part of planning the safety layer took."""
 
     physics: float = 0.0
     sensing: float = 0.0
     planning: float = 0.0
     checks: float = 0.0
     logging: float = 0.0
+    safety: float = 0.0

@@ -9,6 +9,7 @@ what :class:`runner.env.FleetEnv` observes and reports, plus the world's map.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -107,6 +108,8 @@ class PlannerStack:
                 for rid, p in self.pilots.items()
             }
         self._last_intervention: dict[str, EventKind | None] = dict.fromkeys(self.ids)
+        #: Wall seconds the safety layers have taken, for the benchmark's breakdown.
+        self.safety_seconds = 0.0
         self._rule = RightOfWay(TrafficParams(), len(self.ids))
         self._radii = np.array([p.spec.radius for p in self.pilots.values()])
         self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
@@ -165,7 +168,9 @@ class PlannerStack:
         actions: dict[str, Command] = {}
         give_up: list[str] = []
         tired = self._tired()
+        c0 = time.perf_counter()
         discs, owners = self._stopping_discs(infos[live[0]]["fleet"])
+        self.safety_seconds += time.perf_counter() - c0
         for rid in live:
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
             velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
@@ -208,7 +213,9 @@ class PlannerStack:
         points: np.ndarray, discs: np.ndarray,
     ) -> Command:  # fmt: skip
         """The command through the robot's safety layer; a new intervention is an event."""
+        c0 = time.perf_counter()
         verdict = self.safety[rid].check(pose, velocity, cmd, points, discs)
+        self.safety_seconds += time.perf_counter() - c0
         last = self._last_intervention[rid]
         if verdict.kind is not None and verdict.kind != last:
             detail = {"free_m": verdict.free, "asked_v": verdict.asked, "v": verdict.command.v}
