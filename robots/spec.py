@@ -8,7 +8,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from worlds.limits import (
+    MAX_HEIGHT_M,
+    MAX_LIDAR_BEAMS,
+    MAX_LIDAR_RANGE_M,
+    MAX_LIDAR_RATE_HZ,
+    MAX_ROBOT_ACCEL,
+    MAX_ROBOT_RADIUS_M,
+    MAX_ROBOT_SPEED,
+    MAX_YAW_ACCEL,
+    MAX_YAW_RATE,
+)
 from worlds.scenario import RobotFootprint
+
+
+def _positive_up_to(name: str, value: float, high: float) -> None:
+    """Raise ValueError unless 0 < value <= high (NaN fails too)."""
+    if not 0 < value <= high:
+        raise ValueError(f"{name} must be > 0 and <= {high:g}, got {value}")
 
 
 @dataclass(frozen=True)
@@ -19,6 +36,13 @@ class LidarSpec:
     range: float = 5.0
     rate_hz: float = 10.0
     mount_height: float = 0.25
+
+    def __post_init__(self) -> None:
+        """Refuse a lidar beyond the physical limits of :mod:`worlds.limits`."""
+        _positive_up_to("lidar beams", self.beams, MAX_LIDAR_BEAMS)
+        _positive_up_to("lidar range", self.range, MAX_LIDAR_RANGE_M)
+        _positive_up_to("lidar rate_hz", self.rate_hz, MAX_LIDAR_RATE_HZ)
+        _positive_up_to("lidar mount_height", self.mount_height, MAX_HEIGHT_M)
 
 
 @dataclass(frozen=True)
@@ -33,6 +57,18 @@ class RobotSpec:
     max_yaw_rate: float
     max_yaw_accel: float
     lidar: LidarSpec = LidarSpec()
+
+    def __post_init__(self) -> None:
+        """Refuse a robot beyond the physical limits of :mod:`worlds.limits`."""
+        for name, value, high in (
+            ("radius", self.radius, MAX_ROBOT_RADIUS_M),
+            ("height", self.height, MAX_HEIGHT_M),
+            ("max_speed", self.max_speed, MAX_ROBOT_SPEED),
+            ("max_accel", self.max_accel, MAX_ROBOT_ACCEL),
+            ("max_yaw_rate", self.max_yaw_rate, MAX_YAW_RATE),
+            ("max_yaw_accel", self.max_yaw_accel, MAX_YAW_ACCEL),
+        ):
+            _positive_up_to(f"{self.name} {name}", value, high)
 
     @property
     def footprint(self) -> RobotFootprint:

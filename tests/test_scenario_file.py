@@ -115,7 +115,7 @@ def test_every_schema_problem_is_reported_at_once_with_line_and_path(tmp_path):
         (
             "floor: {size: [10, 8], resolution: 0.1}",
             "floor: {size: [10, 0]}",
-            "F:3 floor.size[1]: must be > 0, got 0",
+            "F:3 floor.size[1]: must be >= 0.5, got 0",
         ),
         (
             "floor: {size: [10, 8], resolution: 0.1}",
@@ -124,8 +124,8 @@ def test_every_schema_problem_is_reported_at_once_with_line_and_path(tmp_path):
         ),
         (
             "floor: {size: [10, 8], resolution: 0.1}",
-            "floor: {size: [9000, 9000], resolution: 0.01}",
-            "F:3 floor.resolution: 0.01 m cells over 9000 x 9000 m make 810,000,000,000 cells; "
+            "floor: {size: [4000, 4000], resolution: 0.01}",
+            "F:3 floor.resolution: 0.01 m cells over 4000 x 4000 m make 160,000,000,000 cells; "
             "at most 40,000,000 (use a coarser resolution)",
         ),
         (

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from runner.scenarios import catalog
+from tests.yaml_helpers import key_paths
 from worlds.scenario_checks import load_world
 from worlds.scenario_fields import ScenarioError
 from worlds.world import World
@@ -65,16 +66,6 @@ def test_random_bytes(tmp_path_factory, data):
         load_world(path, catalog())
 
 
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield from _paths(v, (*prefix, i))
-
-
 def _mutate(doc, path, how, value):
     doc = copy.deepcopy(doc)
     if not path:
@@ -95,7 +86,7 @@ def _mutate(doc, path, how, value):
 
 
 BASE_DOC = yaml.safe_load(SEED_FILE.read_text())
-ALL_PATHS = list(_paths(BASE_DOC))
+ALL_PATHS = [path for path, _ in key_paths(BASE_DOC)]
 
 
 @settings(max_examples=120)

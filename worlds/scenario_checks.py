@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from worlds.limits import MAX_HEIGHT_M, floor_span
 from worlds.scenario import MeshShape, RobotFootprint, Scenario
 from worlds.scenario_fields import Fields, ScenarioError
 from worlds.scenario_file import Catalog, parse_scenario
@@ -26,8 +27,12 @@ _EDGE_TOLERANCE = 1e-6
 
 def load_world(path: str | Path, catalog: Catalog) -> World:
     """Load, validate and build a scenario; raise one ScenarioError with every problem."""
-    path = Path(path)
-    scenario, fields = parse_scenario(path, catalog)
+    scenario, fields = parse_scenario(Path(path), catalog)
+    return checked_world(fields, scenario, catalog)
+
+
+def checked_world(fields: Fields, scenario: Scenario | None, catalog: Catalog) -> World:
+    """Check and build a parsed scenario; raise one ScenarioError with every problem."""
     if scenario is None:
         raise ScenarioError(fields.problems)
     paths = _obstacle_paths(fields, scenario)
@@ -56,12 +61,23 @@ def _obstacle_paths(fields: Fields, scenario: Scenario) -> dict[str, KeyPath]:
 
 
 def _check_meshes(fields: Fields, scenario: Scenario, paths: dict[str, KeyPath]) -> None:
+    """Each mesh file must load, and its scaled size keep within the floor and the height limit."""
+    span = floor_span(scenario.floor.size)
     for ob in scenario.obstacles:
         if isinstance(ob.shape, MeshShape):
             try:
-                load_mesh_file(ob.shape.path, ob.shape.scale)
+                mesh = load_mesh_file(ob.shape.path, ob.shape.scale)
             except MeshError as exc:
                 fields.add((*paths[ob.name], "mesh", "file"), str(exc))
+                continue
+            reach = float(np.abs(mesh.vertices[:, :2]).max())
+            height = float(np.ptp(mesh.vertices[:, 2]))
+            if reach > span or height > MAX_HEIGHT_M:
+                fields.add(
+                    (*paths[ob.name], "mesh"),
+                    f"the scaled mesh reaches {reach:g} m from its origin and stands {height:g} m "
+                    f"tall; at most {span:g} m (the floor's diagonal) and {MAX_HEIGHT_M:g} m",
+                )
 
 
 def _off_floor(scenario: Scenario, lo: np.ndarray, hi: np.ndarray) -> bool:

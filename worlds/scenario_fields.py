@@ -8,15 +8,25 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
 from worlds.errors import AisleError
+from worlds.limits import MAX_PLANNER_PARAM
 from worlds.yaml_lines import KeyPath, YamlDocument, format_path
 
 T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Bound:
+    """The closed range [low, high] of one number, and where a limit comes from if not fixed."""
+
+    low: float
+    high: float
+    note: str = ""
 
 
 @dataclass(frozen=True)
@@ -38,6 +48,22 @@ class ScenarioError(AisleError):
     def __init__(self, problems: list[Problem]) -> None:
         self.problems = sorted(problems, key=lambda p: p.line)
         super().__init__("\n".join(str(p) for p in self.problems))
+
+
+def _finite(value: int | float) -> float | None:
+    """The value as a finite float, or None (NaN, infinity, or an integer past float range)."""
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None
+
+
+def _shown(value: object) -> str:
+    """A value as a problem message quotes it: huge integers shortened to their magnitude."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**16:
+        return f"{'-' if value < 0 else ''}about 1e{len(str(abs(value))) - 1}"
+    return str(value)
 
 
 def _type_name(value: object) -> str:
@@ -107,21 +133,25 @@ class Fields:
         value: object,
         low: float | None = None,
         high: float | None = None,
-        low_open: bool = False,
+        note: str = "",
     ) -> float | None:
-        """A finite number in [low, high] (or (low, high] with ``low_open``)."""
+        """A finite number in [low, high].
+
+        ``note`` says where a bound comes from, in the message of a value beyond it.
+        """
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.add(path, f"expected a number, got {_type_name(value)}")
             return None
-        number = float(value)
-        if not math.isfinite(number):
-            self.add(path, f"expected a finite number, got {value}")
+        number = _finite(value)
+        if number is None:
+            self.add(path, f"expected a finite number, got {_shown(value)}")
             return None
-        if low is not None and (number <= low if low_open else number < low):
-            self.add(path, f"must be {'>' if low_open else '>='} {low:g}, got {value}")
+        why = f" ({note})" if note else ""
+        if low is not None and number < low:
+            self.add(path, f"must be >= {low:g}{why}, got {_shown(value)}")
             return None
         if high is not None and number > high:
-            self.add(path, f"must be <= {high:g}, got {value}")
+            self.add(path, f"must be <= {high:g}{why}, got {_shown(value)}")
             return None
         return number
 
@@ -129,19 +159,19 @@ class Fields:
         self, path: KeyPath, value: object, low: int | None = None, high: int | None = None
     ) -> int | None:
         """A whole number in [low, high]."""
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer() and math.isfinite(value):
-                value = int(value)
-            else:
-                self.add(path, f"expected a whole number, got {_type_name(value)}")
-                return None
-        if low is not None and value < low:
-            self.add(path, f"must be >= {low}, got {value}")
+        whole = value
+        if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+            whole = int(value)
+        if isinstance(whole, bool) or not isinstance(whole, int):
+            self.add(path, f"expected a whole number, got {_type_name(value)}")
             return None
-        if high is not None and value > high:
-            self.add(path, f"must be <= {high}, got {value}")
+        if low is not None and whole < low:
+            self.add(path, f"must be >= {low}, got {_shown(value)}")
             return None
-        return int(value)
+        if high is not None and whole > high:
+            self.add(path, f"must be <= {high}, got {_shown(value)}")
+            return None
+        return whole
 
     def text(
         self, path: KeyPath, value: object, choices: Collection[str] | None = None
@@ -170,31 +200,47 @@ class Fields:
         self,
         path: KeyPath,
         value: object,
-        lengths: Collection[int],
-        low: float | None = None,
-        low_open: bool = False,
+        bounds: Sequence[Bound],
+        lengths: Collection[int] | None = None,
     ) -> tuple[float, ...] | None:
-        """A list of numbers whose length is one of ``lengths``."""
+        """A list of numbers, item ``i`` within ``bounds[i]``; ``lengths`` defaults to all."""
         items = self.sequence(path, value)
         if items is None:
             return None
-        if len(items) not in lengths:
-            sizes = " or ".join(str(n) for n in sorted(lengths))
+        allowed = lengths or (len(bounds),)
+        if len(items) not in allowed:
+            sizes = " or ".join(str(n) for n in sorted(allowed))
             self.add(path, f"expected {sizes} numbers, got {len(items)}")
             return None
-        out = [self.number((*path, i), v, low, None, low_open) for i, v in enumerate(items)]
+        out = [
+            self.number((*path, i), v, b.low, b.high, note=b.note)
+            for i, (v, b) in enumerate(zip(items, bounds, strict=False))
+        ]
         if any(v is None for v in out):
             return None
         return tuple(float(v) for v in out if v is not None)
 
     def params(self, path: KeyPath, value: object) -> dict[str, object] | None:
-        """Planner parameters: a mapping of names to plain values."""
+        """Planner parameters: a mapping of names to plain values, every number bounded."""
         if value is None:
             return {}
         if not isinstance(value, dict):
             self.add(path, f"expected a mapping of parameters, got {_type_name(value)}")
             return None
-        return dict(value)
+        before = len(self.problems)
+        self._param_numbers(path, value)
+        return dict(value) if len(self.problems) == before else None
+
+    def _param_numbers(self, path: KeyPath, value: object) -> None:
+        """Check every number inside a parameter value, however nested."""
+        if isinstance(value, dict):
+            for key, item in value.items():
+                self._param_numbers((*path, key), item)
+        elif isinstance(value, list):
+            for i, item in enumerate(value):
+                self._param_numbers((*path, i), item)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            self.number(path, value, -MAX_PLANNER_PARAM, MAX_PLANNER_PARAM)
 
     def file_path(self, path: KeyPath, value: object) -> Path | None:
         """A file path, relative to the scenario file's folder unless absolute."""

@@ -13,23 +13,12 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from worlds.limits import MAX_FLOOR_M, MAX_GRID_CELLS, MAX_OBSTACLES, MAX_ROBOTS, MAX_SEED
 from worlds.scenario import RobotFootprint, Scenario
 from worlds.scenario_fields import Fields, Problem, ScenarioError
-from worlds.scenario_fleet import (
-    MAX_ROBOTS,
-    parse_episode,
-    parse_moving,
-    parse_planner,
-    parse_robots,
-)
-from worlds.scenario_layout import (
-    MAX_FLOOR_M,
-    MAX_GRID_CELLS,
-    MAX_OBSTACLES,
-    SHAPE_KEYS,
-    parse_floor,
-    parse_layout,
-)
+from worlds.scenario_fleet import parse_episode, parse_moving, parse_planner, parse_robots
+from worlds.scenario_layout import parse_floor, parse_layout
+from worlds.scenario_shapes import SHAPE_KEYS
 from worlds.yaml_lines import YamlDocument, YamlSyntaxError, parse_yaml
 
 __all__ = [
@@ -40,6 +29,7 @@ __all__ = [
     "SHAPE_KEYS",
     "TOP_KEYS",
     "Catalog",
+    "parse_document",
     "parse_scenario",
     "read_document",
 ]
@@ -91,20 +81,25 @@ def parse_scenario(path: Path, catalog: Catalog) -> tuple[Scenario | None, Field
     """Parse a scenario file into the model, collecting every schema problem."""
     label, doc = read_document(path)
     f = Fields(label, doc, path.parent)
-    top = f.mapping((), doc.value, TOP_KEYS, ("name", "seed", "floor", "robots"))
+    return parse_document(f, catalog, path), f
+
+
+def parse_document(f: Fields, catalog: Catalog, source: Path | None = None) -> Scenario | None:
+    """The model of the parsed document in ``f``, or None with its problems added to ``f``."""
+    top = f.mapping((), f.doc.value, TOP_KEYS, ("name", "seed", "floor", "robots"))
     if top is None:
-        return None, f
+        return None
     name = f.text(("name",), top.get("name")) if "name" in top else None
-    seed = f.integer(("seed",), top.get("seed"), 0, 2**63 - 1) if "seed" in top else None
+    seed = f.integer(("seed",), top.get("seed"), 0, MAX_SEED) if "seed" in top else None
     floor = parse_floor(f, top)
     obstacles, stations = parse_layout(f, top, floor, seed or 0)
     planner = parse_planner(f, top, catalog)
     robots = parse_robots(f, top, catalog)
-    moving = parse_moving(f, top)
+    moving = parse_moving(f, top, floor)
     episode = parse_episode(f, top)
     if f.problems or name is None or seed is None or floor is None:
-        return None, f
-    scenario = Scenario(
+        return None
+    return Scenario(
         name=name,
         seed=seed,
         floor=floor,
@@ -114,6 +109,5 @@ def parse_scenario(path: Path, catalog: Catalog) -> tuple[Scenario | None, Field
         moving=tuple(moving),
         episode=episode,
         planner=planner,
-        source=path,
+        source=source,
     )
-    return scenario, f

@@ -10,17 +10,25 @@ from collections.abc import Mapping
 from functools import partial
 from typing import TYPE_CHECKING
 
-from worlds.scenario import EpisodeSettings, MovingObstacle, PlannerChoice, RobotConfig
+from worlds.limits import (
+    MAX_CONTROL_RATE_HZ,
+    MAX_EPISODE_S,
+    MAX_MOVER_SPEED,
+    MAX_PHYSICS_DT_S,
+    MAX_ROBOTS,
+    MIN_CONTROL_RATE_HZ,
+    MIN_EPISODE_S,
+    MIN_MOVER_SPEED,
+    MIN_PHYSICS_DT_S,
+    floor_span,
+)
+from worlds.scenario import EpisodeSettings, Floor, MovingObstacle, PlannerChoice, RobotConfig
 from worlds.scenario_fields import Fields, parse_entries, unique_names
-from worlds.scenario_layout import parse_point, parse_pose, parse_shape
+from worlds.scenario_shapes import parse_point, parse_pose, parse_shape
 from worlds.yaml_lines import KeyPath
 
 if TYPE_CHECKING:
     from worlds.scenario_file import Catalog
-
-#: A limit that keeps a typo from asking for a fleet that cannot fit in memory.
-MAX_ROBOTS = 2_000
-
 
 def parse_planner(f: Fields, top: Mapping[str, object], catalog: Catalog) -> PlannerChoice:
     """The fleet-wide ``planner:`` section; the default planners when absent or wrong."""
@@ -38,9 +46,10 @@ def parse_robots(f: Fields, top: Mapping[str, object], catalog: Catalog) -> list
     return robots
 
 
-def parse_moving(f: Fields, top: Mapping[str, object]) -> list[MovingObstacle]:
-    """The ``moving:`` section; a repeated name is a problem."""
-    moving = list(parse_entries(f, top, "moving", _moving).values())
+def parse_moving(f: Fields, top: Mapping[str, object], floor: Floor | None) -> list[MovingObstacle]:
+    """The ``moving:`` section, shapes no wider than the floor; a repeated name is a problem."""
+    read = partial(_moving, span=floor_span(None if floor is None else floor.size))
+    moving = list(parse_entries(f, top, "moving", read).values())
     unique_names(f, {("moving", i, "name"): m.name for i, m in enumerate(moving)}, "name")
     return moving
 
@@ -114,7 +123,7 @@ def _task(f: Fields, path: KeyPath, value: object) -> str | tuple[float, float] 
     return parse_point(f, path, value)
 
 
-def _moving(f: Fields, path: KeyPath, value: object) -> MovingObstacle | None:
+def _moving(f: Fields, path: KeyPath, value: object, span: float) -> MovingObstacle | None:
     """One moving obstacle: a box or cylinder going through its waypoints at a speed."""
     keys = ("name", "kind", "box", "cylinder", "polygon", "mesh", "waypoints", "speed", "mode")
     m = f.mapping(path, value, keys, ("name", "waypoints", "speed"))
@@ -122,10 +131,10 @@ def _moving(f: Fields, path: KeyPath, value: object) -> MovingObstacle | None:
         return None
     name = f.text((*path, "name"), m["name"])
     kind = f.text((*path, "kind"), m["kind"]) if "kind" in m else "person"
-    shape = parse_shape(f, path, m, ("box", "cylinder"))
+    shape = parse_shape(f, path, m, ("box", "cylinder"), span)
     items = f.sequence((*path, "waypoints"), m["waypoints"], min_len=2)
     pts = [parse_point(f, (*path, "waypoints", i), p) for i, p in enumerate(items or [])]
-    speed = f.number((*path, "speed"), m["speed"], 0.0, 20.0, low_open=True)
+    speed = f.number((*path, "speed"), m["speed"], MIN_MOVER_SPEED, MAX_MOVER_SPEED)
     mode = f.text((*path, "mode"), m["mode"], ("loop", "once")) if "mode" in m else "loop"
     if (
         name is None
@@ -151,9 +160,16 @@ def _episode(f: Fields, value: object) -> EpisodeSettings | None:
     if m is None:
         return None
     d = EpisodeSettings()
-    dt = f.number((*p, "physics_dt"), m.get("physics_dt", d.physics_dt), 1e-5, 0.1, True)
-    rate = f.number((*p, "control_rate"), m.get("control_rate", d.control_rate), 0.0, 1000.0, True)
-    tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), 0.0, 86_400.0, True)
+    dt = f.number(
+        (*p, "physics_dt"), m.get("physics_dt", d.physics_dt), MIN_PHYSICS_DT_S, MAX_PHYSICS_DT_S
+    )
+    rate = f.number(
+        (*p, "control_rate"),
+        m.get("control_rate", d.control_rate),
+        MIN_CONTROL_RATE_HZ,
+        MAX_CONTROL_RATE_HZ,
+    )
+    tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), MIN_EPISODE_S, MAX_EPISODE_S)
     on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ("stay", "leave"))
     if dt is None or rate is None or tmax is None or on_done is None:
         return None

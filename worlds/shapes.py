@@ -17,6 +17,7 @@ import numpy as np
 import trimesh
 
 from worlds.errors import AisleError
+from worlds.limits import MAX_COORD_M
 from worlds.scenario import (
     BoxShape,
     CylinderShape,
@@ -81,7 +82,8 @@ def _load_cached(resolved: str, mtime_ns: int, size: int) -> trimesh.Trimesh:
     """Parse a mesh file once per (path, modification time, size); callers get copies."""
     del mtime_ns, size  # part of the cache key only
     try:
-        loaded = trimesh.load(resolved, force="mesh")
+        with np.errstate(all="ignore"):  # huge coordinates are refused below, not warned of
+            loaded = trimesh.load(resolved, force="mesh")
     except Exception as exc:  # trimesh raises many types for bad files
         raise _MeshReadError(f"could not be read: {exc}") from exc
     if isinstance(loaded, trimesh.Scene):
@@ -91,6 +93,8 @@ def _load_cached(resolved: str, mtime_ns: int, size: int) -> trimesh.Trimesh:
         raise _MeshReadError("holds no triangles (empty or not a mesh)")
     if not np.all(np.isfinite(loaded.vertices)):
         raise _MeshReadError("has non-finite vertex coordinates")
+    if np.abs(loaded.vertices).max() > MAX_COORD_M:
+        raise _MeshReadError(f"has vertex coordinates beyond {MAX_COORD_M:g} m of its origin")
     return loaded
 
 
