@@ -6,6 +6,7 @@ Both formats count rows from the top; the loaded grid flips them so that y point
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from worlds.errors import MapError
 from worlds.grid import OccupancyGrid
+from worlds.limits import MAX_GRID_CELLS
 
 #: MovingAI terrain: '.', 'G' and 'S' are passable for a ground robot; '@', 'O', 'T', 'W' not.
 MOVINGAI_FREE = frozenset(".GS")
@@ -98,7 +100,20 @@ def _header_int(path: Path, lines: list[str], index: int, key: str) -> int:
         raise MapError(f"{path}:{line}: '{key}' must be an integer, got {parts[1]!r}") from None
     if value < 1:
         raise MapError(f"{path}:{index + 1}: '{key}' must be at least 1, got {value}")
+    if value > MAX_GRID_CELLS:
+        raise MapError(
+            f"{path}:{index + 1}: '{key}' must be at most {MAX_GRID_CELLS:,}, got {value}"
+        )
     return value
+
+
+def _check_cells(path: Path, line: int, height: int, width: int) -> None:
+    """Refuse a map of more cells than one grid may hold."""
+    if height * width > MAX_GRID_CELLS:
+        raise MapError(
+            f"{path}:{line}: {width} x {height} makes {height * width:,} cells; "
+            f"at most {MAX_GRID_CELLS:,}"
+        )
 
 
 def load_movingai(path: str | Path, resolution: float = 1.0) -> OccupancyGrid:
@@ -109,6 +124,7 @@ def load_movingai(path: str | Path, resolution: float = 1.0) -> OccupancyGrid:
         raise MapError(f"{path}:1: expected a MovingAI header starting with 'type'")
     height = _header_int(path, lines, 1, "height")
     width = _header_int(path, lines, 2, "width")
+    _check_cells(path, 3, height, width)
     if len(lines) < 4 or lines[3].strip() != "map":
         raise MapError(f"{path}:4: expected the line 'map'")
     rows = lines[4 : 4 + height]
@@ -133,6 +149,7 @@ def load_ascii(path: str | Path, resolution: float = 1.0) -> OccupancyGrid:
         lines.pop()
     if not lines or not lines[0]:
         raise MapError(f"{path}:1: empty map file")
+    _check_cells(path, 1, len(lines), len(lines[0]))
     return _rows_to_grid(path, lines, 1, ASCII_FREE, ASCII_BLOCKED, resolution)
 
 
@@ -152,16 +169,33 @@ def load_scen(path: str | Path) -> list[ScenarioEntry]:
     for number, line in enumerate(_read_text(path, "scenario"), start=1):
         if not line.strip() or line.startswith("version"):
             continue
-        parts = line.split("\t") if "\t" in line else line.split()
-        if len(parts) != 9:
-            raise MapError(f"{path}:{number}: expected 9 columns, got {len(parts)}")
-        try:
-            b, w, h, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
-            opt = float(parts[8])
-        except ValueError:
-            raise MapError(f"{path}:{number}: malformed number in {line!r}") from None
-        entries.append(ScenarioEntry(b, parts[1], w, h, (sx, sy), (gx, gy), opt))
+        entries.append(_scen_entry(f"{path}:{number}", line))
     return entries
+
+
+def _scen_entry(where: str, line: str) -> ScenarioEntry:
+    """One ``.scen`` line; every number whole where it should be, and within the map."""
+    parts = line.split("\t") if "\t" in line else line.split()
+    if len(parts) != 9:
+        raise MapError(f"{where}: expected 9 columns, got {len(parts)}")
+    try:
+        b, w, h, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
+        opt = float(parts[8])
+    except ValueError:
+        raise MapError(f"{where}: malformed number in {line!r}") from None
+    if b < 0:
+        raise MapError(f"{where}: bucket must be >= 0, got {b}")
+    if min(w, h) < 1 or w * h > MAX_GRID_CELLS:
+        raise MapError(f"{where}: a {w} x {h} map; it must have 1..{MAX_GRID_CELLS:,} cells")
+    for what, (x, y) in (("start", (sx, sy)), ("goal", (gx, gy))):
+        if not (0 <= x < w and 0 <= y < h):
+            raise MapError(f"{where}: {what} {x},{y} is off the {w} x {h} map")
+    # A path visits each cell at most once, each step at most a diagonal long.
+    if not (math.isfinite(opt) and 0 <= opt <= w * h * math.sqrt(2)):
+        raise MapError(
+            f"{where}: optimal length must be 0..{w * h * math.sqrt(2):g}, got {parts[8]}"
+        )
+    return ScenarioEntry(b, parts[1], w, h, (sx, sy), (gx, gy), opt)
 
 
 def to_movingai_text(grid: OccupancyGrid) -> str:
