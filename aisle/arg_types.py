@@ -1,4 +1,7 @@
-"""Argument types of the command line: each turns bad text into one clear argparse error."""
+"""Argument types of the command line: each turns bad text into one clear argparse error.
+
+Every number is finite and within a range of :mod:`worlds.limits`, which the error names.
+"""
 
 from __future__ import annotations
 
@@ -7,57 +10,59 @@ import math
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 from worlds.errors import AisleError
+from worlds.limits import MAX_EPISODE_S, MAX_GRID_CELLS, MAX_SEED, MIN_EPISODE_S
 
 
 def xy_cells(text: str) -> tuple[int, int]:
-    """``X,Y``: two integers (map cell coordinates)."""
+    """``X,Y``: two whole numbers in 0..MAX_GRID_CELLS - 1 (map cell coordinates)."""
     parts = text.split(",")
     try:
         if len(parts) == 2:
-            return int(parts[0]), int(parts[1])
+            x, y = int(parts[0]), int(parts[1])
+            if 0 <= x < MAX_GRID_CELLS and 0 <= y < MAX_GRID_CELLS:
+                return x, y
     except ValueError:
         pass
-    raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}")
+    raise argparse.ArgumentTypeError(
+        f"expected X,Y (two whole numbers from 0 to {MAX_GRID_CELLS - 1}), got {text!r}"
+    )
 
 
-def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
+@dataclass(frozen=True)
+class InRange:
+    """An argument type: a finite number in [low, high], a whole one when ``whole``."""
+
+    low: float
+    high: float
+    whole: bool = False
+
+    def __call__(self, text: str) -> float:
+        """The number, or an argparse error that gives the range."""
+        try:
+            value: float = int(text) if self.whole else float(text)
+        except ValueError:
+            value = math.nan
+        if not self.low <= value <= self.high:
+            what = "a whole number" if self.whole else "a number"
+            raise argparse.ArgumentTypeError(
+                f"expected {what} from {self._show(self.low)} to {self._show(self.high)}, "
+                f"got {text!r}"
+            )
+        return value
+
+    def _show(self, bound: float) -> str:
+        """A bound as the error message gives it: whole numbers in full."""
+        return str(int(bound)) if self.whole else f"{bound:g}"
 
 
-def non_negative_number(text: str) -> float:
-    """A finite number >= 0."""
-    value = _number(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
-    return value
-
-
-def positive_number(text: str) -> float:
-    """A finite number > 0."""
-    value = _number(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """A whole number >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
-    return value
+#: The episode seed of `aisle run` and `aisle local`.
+seed_number = InRange(0, MAX_SEED, whole=True)
+#: A sim-time limit in seconds, as a scenario's ``episode.max_time``.
+episode_seconds = InRange(MIN_EPISODE_S, MAX_EPISODE_S)
 
 
 def check_writable(path: Path, flag: str) -> None:

@@ -53,8 +53,8 @@ def test_table_and_plot(tmp_path, capsys):
     ("args", "needle"),
     [
         (["trap_single", "--planner", "rrt"], "unknown local planner 'rrt'"),
-        (["trap_single", "--runs", "0"], "--runs: expected a number >= 1"),
-        (["trap_single", "--max-time", "-1"], "--max-time: expected a number > 0"),
+        (["trap_single", "--runs", "0"], "--runs: expected a whole number from 1 to 10000"),
+        (["trap_single", "--max-time", "-1"], "--max-time: expected a number from 0.01 to 86400"),
         (["nowhere.yaml"], "nowhere.yaml:1 (document): no such scenario file"),
         (["trap_single", "--plot", "/proc/none/x.png"], "--plot /proc/none/x.png: cannot write"),
         (["trap_single", "--global", "astar-best"], "unknown planner 'astar-best'"),

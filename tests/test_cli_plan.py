@@ -106,7 +106,8 @@ def test_planners_lists_the_registry(capsys):
         (["plan", "missing.map", "--start", "0,0", "--goal", "1,1"], "missing.map: no such map"),
         (["plan", "{bad}", "--start", "0,0", "--goal", "1,1"], "bad.txt:2: unknown cell"),
         (["plan", "{map}", "--start", "999,0", "--goal", "1,1"], "--start 999,0 is off the map"),
-        (["plan", "{map}", "--start", "0,0", "--goal", "0,-1"], "--goal 0,-1 is off the map"),
+        (["plan", "{map}", "--start", "0,0", "--goal", "0,2"], "--goal 0,2 is off the map"),
+        (["plan", "{map}", "--start", "0,0", "--goal", "0,-1"], "--goal: expected X,Y"),
         (
             ["plan", "{map}", "--start", "0,0", "--goal", "1,1", "--planner", "rrt"],
             "unknown planner 'rrt'",
@@ -115,11 +116,11 @@ def test_planners_lists_the_registry(capsys):
         (["plan", "{map}", "--start", "0,0"], "--goal"),
         (
             ["plan", "{map}", "--start", "0,0", "--goal", "1,1", "--resolution", "0"],
-            "--resolution: expected a number > 0",
+            "--resolution: expected a number from 0.005 to 100, got '0'",
         ),
         (
             ["plan", "{map}", "--start", "0,0", "--goal", "1,1", "--radius", "-1"],
-            "--radius: expected a number >= 0",
+            "--radius: expected a number from 0 to 50, got '-1'",
         ),
         (
             ["plan", "{map}", "--start", "0,0", "--goal", "1,1", "--plot", "/proc/x/y.png"],

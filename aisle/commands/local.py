@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aisle.arg_types import check_writable, positive_int, positive_number, writing
+from aisle.arg_types import InRange, check_writable, episode_seconds, seed_number, writing
 from aisle.reports.local_report import Summary, summarise, table
 from planners.local_registry import local_planner_names, warm_up_local_planner
 from planners.registry import make_planner
@@ -24,6 +24,7 @@ from robots.spec import RobotSpec, get_spec
 from runner.local_run import LocalRun, drive, sample_pairs
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
+from worlds.limits import MAX_EPISODE_S, MAX_LOCAL_RUNS, MAX_SEED, MIN_EPISODE_S
 from worlds.scenario import Pose2D
 from worlds.world import World
 
@@ -49,19 +50,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--runs",
-        type=positive_int,
+        type=InRange(1, MAX_LOCAL_RUNS, whole=True),
         metavar="N",
-        help="N seeded random start/goal pairs instead of the scenario's own",
+        help=f"N seeded random start/goal pairs instead of the scenario's own, 1 to "
+        f"{MAX_LOCAL_RUNS}",
     )
     p.add_argument(
-        "--seed", type=int, default=None, metavar="S", help="seed (default: the scenario's)"
+        "--seed",
+        type=seed_number,
+        default=None,
+        metavar="S",
+        help=f"seed, 0 to {MAX_SEED} (default: the scenario's)",
     )
     p.add_argument(
         "--max-time",
-        type=positive_number,
+        type=episode_seconds,
         default=60.0,
         metavar="S",
-        help="sim-time limit per run in seconds (default 60)",
+        help=f"sim-time limit per run in seconds, {MIN_EPISODE_S:g} to {MAX_EPISODE_S:g} "
+        "(default 60)",
     )
     p.add_argument(
         "--global",

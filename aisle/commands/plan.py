@@ -8,13 +8,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from aisle.arg_types import check_writable, non_negative_number, positive_number, writing, xy_cells
+from aisle.arg_types import InRange, check_writable, writing, xy_cells
 from aisle.reports.plan_report import PathFigures, PlanReport, report
 from analysis.text_table import render_table
 from planners.grid_search import warm_up
 from planners.registry import make_planner, planner_names
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
+from worlds.limits import MAX_MAP_RESOLUTION_M, MAX_ROBOT_RADIUS_M, MIN_RESOLUTION_M
 from worlds.mapfiles import load_map
 
 
@@ -27,8 +28,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "map's own coordinates: column and row counted from the top-left.",
     )
     p.add_argument("map", type=Path, help="MovingAI .map file or ASCII layout ('.' free, '#'/'@')")
-    p.add_argument("--start", type=xy_cells, required=True, metavar="X,Y", help="start cell")
-    p.add_argument("--goal", type=xy_cells, required=True, metavar="X,Y", help="goal cell")
+    p.add_argument(
+        "--start",
+        type=xy_cells,
+        required=True,
+        metavar="X,Y",
+        help="start cell, 0 <= X < width and 0 <= Y < height",
+    )
+    p.add_argument(
+        "--goal",
+        type=xy_cells,
+        required=True,
+        metavar="X,Y",
+        help="goal cell, on the map like --start",
+    )
     p.add_argument(
         "--planner",
         action="append",
@@ -38,17 +51,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--smooth", action="store_true", help="also report line-of-sight shortcuts")
     p.add_argument(
         "--resolution",
-        type=positive_number,
+        type=InRange(MIN_RESOLUTION_M, MAX_MAP_RESOLUTION_M),
         default=1.0,
         metavar="M",
-        help="metres per cell (default 1)",
+        help=f"metres per cell, {MIN_RESOLUTION_M:g} to {MAX_MAP_RESOLUTION_M:g} (default 1)",
     )
     p.add_argument(
         "--radius",
-        type=non_negative_number,
+        type=InRange(0.0, MAX_ROBOT_RADIUS_M),
         default=0.0,
         metavar="M",
-        help="robot radius in metres: inflate obstacles by it (default 0)",
+        help=f"robot radius in metres, 0 to {MAX_ROBOT_RADIUS_M:g}: inflate obstacles by it "
+        "(default 0)",
     )
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw map, expansions and paths")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")

@@ -11,13 +11,14 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any, TextIO
 
-from aisle.arg_types import check_writable, non_negative_number, positive_number
+from aisle.arg_types import InRange, check_writable, episode_seconds, seed_number
 from analysis.report import RUN_COLUMNS, fleet_line, plain, robot_table
 from planners.local_registry import local_planner_names
 from planners.registry import planner_names
 from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
+from worlds.limits import MAX_EPISODE_S, MAX_SEED, MIN_EPISODE_S
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
@@ -40,13 +41,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("scenario", help="scenario file, or a shipped name such as warehouse_small")
-    p.add_argument("--seed", type=int, help="episode seed (default: the scenario's)")
+    p.add_argument(
+        "--seed", type=seed_number, help=f"episode seed, 0 to {MAX_SEED} (default: the scenario's)"
+    )
     p.add_argument(
         "--out", type=Path, help="MCAP log path (default: logs/<scenario>-seed<seed>.mcap)"
     )
     p.add_argument("--gui", action="store_true", help="open a PyBullet window (runs in real time)")
     p.add_argument(
-        "--max-time", type=positive_number, metavar="S", help="sim-time limit in seconds"
+        "--max-time",
+        type=episode_seconds,
+        metavar="S",
+        help=f"sim-time limit in seconds, {MIN_EPISODE_S:g} to {MAX_EPISODE_S:g}",
     )
     p.add_argument(
         "--planner",
@@ -66,7 +72,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument(
         "--progress-every",
-        type=non_negative_number,
+        type=InRange(0.0, MAX_EPISODE_S),
         default=None,
         metavar="S",
         help=argparse.SUPPRESS,
