@@ -179,6 +179,16 @@ def test_huge_integers_are_refused_not_converted():
     assert fields.problems[0].message == "expected a finite number, got about 1e400"
 
 
+def test_an_exponent_yaml_reads_as_text_says_so():
+    text = EVERY_KEY.replace("box: [1.0, 0.5, 0.8]", "box: [1.0, 0.5, 1e308]")
+    fields = Fields("F", parse_yaml(text), DATA)
+    parse_document(fields, CATALOG)
+    assert [str(p) for p in fields.problems] == [
+        "F:17 obstacles[0].box[2]: expected a number, got text '1e308' "
+        "(YAML reads it as text: write 1.0e+3, not 1e3)"
+    ]
+
+
 @settings(max_examples=150)
 @given(
     case=st.sampled_from(CASES),

@@ -66,6 +66,15 @@ def _shown(value: object) -> str:
     return str(value)
 
 
+def _yaml_hint(value: object) -> str:
+    """Why text that reads as a number is text: YAML 1.1 wants a dot and a signed exponent."""
+    try:
+        finite = isinstance(value, str) and math.isfinite(float(value))
+    except ValueError:
+        finite = False
+    return f" {value!r} (YAML reads it as text: write 1.0e+3, not 1e3)" if finite else ""
+
+
 def _type_name(value: object) -> str:
     """How the type of a value is named in a problem message."""
     if value is None:
@@ -140,7 +149,7 @@ class Fields:
         ``note`` says where a bound comes from, in the message of a value beyond it.
         """
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.add(path, f"expected a number, got {_type_name(value)}")
+            self.add(path, f"expected a number, got {_type_name(value)}{_yaml_hint(value)}")
             return None
         number = _finite(value)
         if number is None:
