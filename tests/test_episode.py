@@ -310,3 +310,15 @@ def test_every_shipped_scenario_runs_to_the_end_without_collision(name):
     result = _episode(name, None)
     assert [r.outcome for r in result.robots] == ["reached"] * len(result.robots)
     assert result.fleet.collisions == 0
+
+
+def test_the_safety_layer_is_a_scenario_key_too(tmp_path):
+    text = HEAD_ON.replace("episode: {max_time: 10}", "episode: {max_time: 10, safety: false}")
+    assert "safety: false" in text
+    scenario = tmp_path / "raw.yaml"
+    scenario.write_text(text)
+    result = run_episode(load(scenario), EpisodeOptions(planning=False))
+    assert result.fleet.collisions == 2  # nothing stood between the commands and the wheels
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(HEAD_ON.replace("episode: {max_time: 10}", "episode: {safety: maybe}"))
+    assert main(["validate", str(bad)]) == 2

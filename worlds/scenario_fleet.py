@@ -154,9 +154,10 @@ def _moving(f: Fields, path: KeyPath, value: object, span: float) -> MovingObsta
 
 
 def _episode(f: Fields, value: object) -> EpisodeSettings | None:
-    """Physics step, control rate, time limit and what robots do at their last task."""
+    """Physics step, control rate, time limit, what robots do at their last task, and
+    whether the safety layer stands between the planners and the wheels."""
     p: KeyPath = ("episode",)
-    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time", "on_done"))
+    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time", "on_done", "safety"))
     if m is None:
         return None
     d = EpisodeSettings()
@@ -171,9 +172,10 @@ def _episode(f: Fields, value: object) -> EpisodeSettings | None:
     )
     tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), MIN_EPISODE_S, MAX_EPISODE_S)
     on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ("stay", "leave"))
-    if dt is None or rate is None or tmax is None or on_done is None:
+    safety = f.boolean((*p, "safety"), m.get("safety", d.safety))
+    if dt is None or rate is None or tmax is None or on_done is None or safety is None:
         return None
     if rate * dt > 1.0 + 1e-9:
         f.add((*p, "control_rate"), f"{rate:g} Hz is faster than the physics step {dt:g} s")
         return None
-    return EpisodeSettings(dt, rate, tmax, on_done)  # type: ignore[arg-type]
+    return EpisodeSettings(dt, rate, tmax, on_done, safety)  # type: ignore[arg-type]
