@@ -29,6 +29,7 @@ from runner.env import FleetEnv
 from runner.env.state import RobotState
 from runner.env.timing import StageTimes
 from runner.episode_log import EpisodeLog
+from runner.episode_view import EpisodeView
 from runner.policy.stack import Decision, PlannerStack, StackOptions, robot_generators
 from runner.sim import DriveMode
 from worlds.world import World
@@ -144,6 +145,7 @@ def _loop(
     timings = env.timings
     interrupted = False
     obs, infos = first
+    view = EpisodeView.of(env, stack) if options.gui else None
     try:
         decision = _decide(env, stack, obs, infos)
         _sample(env, stack, history)
@@ -151,6 +153,8 @@ def _loop(
         while env.agents:
             if env.tick > 0:
                 decision = _decide(env, stack, obs, infos)
+            if view is not None:
+                view.update()
             obs, _, _, _, infos = env.step(decision.actions)
             _sample(env, stack, history)
             c2 = time.perf_counter()

@@ -27,7 +27,7 @@ from planners.outcomes import Outcome
 from robots.kinematics import UnicycleLimits, integrate, limit_command, wrap_angle
 from robots.lidar import Scan
 from robots.spec import get_spec
-from runner.env.backends import BACKENDS, Backend, BackendName, make_backend
+from runner.env.backends import BACKENDS, Backend, BackendName, PybulletBackend, make_backend
 from runner.env.checks import check_fleet, positions
 from runner.env.movers import Movers
 from runner.env.render import top_down
@@ -36,7 +36,7 @@ from runner.env.state import RobotState
 from runner.env.tasks import task_queue
 from runner.env.timing import StageTimes
 from runner.scenarios import load
-from runner.sim import DriveMode
+from runner.sim import DriveMode, Sim
 from worlds.collision import CollisionScene
 from worlds.errors import AisleError
 from worlds.scenario import MovingObstacle, RobotConfig, Scenario
@@ -145,6 +145,11 @@ class FleetEnv(ParallelEnv):
     def time(self) -> float:
         """Simulation seconds since reset."""
         return self.tick * self.dt
+
+    @property
+    def sim(self) -> Sim | None:
+        """The pybullet backend's simulation; None on the plane, before reset, once closed."""
+        return self._backend.sim if isinstance(self._backend, PybulletBackend) else None
 
     def state_of(self, agent: str) -> RobotState:
         """The episode state of one robot (read it, do not change it)."""

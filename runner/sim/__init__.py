@@ -18,6 +18,8 @@ The package is the only place in Aisle that imports pybullet:
 - :mod:`runner.sim.scenery`: the floor plane, the fence along its edge, the static mesh body;
 - :mod:`runner.sim.bodies`: robots loaded from their URDFs and moving obstacle bodies;
 - :mod:`runner.sim.rays`: the batched lidar rays and their answers as scans (numpy only);
+- :mod:`runner.sim.overlay`: a GUI window's clean framed view and its debug drawings (labels,
+  paths, goal markers, a status line);
 - :mod:`runner.sim.errors`: :class:`SimError`;
 - :mod:`runner.sim.simulation`: the :class:`Sim` class.
 """
@@ -25,6 +27,7 @@ The package is the only place in Aisle that imports pybullet:
 from runner.sim.bodies import DriveMode
 from runner.sim.bullet import RAY_BATCH
 from runner.sim.errors import SimError
+from runner.sim.overlay import Overlay
 from runner.sim.rays import RAY_START_GAP
 from runner.sim.scenery import FENCE, FENCE_HEIGHT, FENCE_THICKNESS, FLOOR, STATIC
 from runner.sim.simulation import CONTACT_DEPTH, GRAVITY, Sim
@@ -40,6 +43,7 @@ __all__ = [
     "RAY_START_GAP",
     "STATIC",
     "DriveMode",
+    "Overlay",
     "Sim",
     "SimError",
 ]

@@ -96,11 +96,3 @@ def add_static(client: int, mesh: trimesh.Trimesh) -> int:
     body = pb.createMultiBody(0.0, shape, visual, physicsClientId=client)
     set_groups(client, body, (-1,), SCENERY_GROUP, SCENERY_MASK)
     return body
-
-
-def aim_camera(client: int, size: tuple[float, float]) -> None:
-    """Look down on the middle of the floor from far enough to see all of it."""
-    w, h = size
-    pb.resetDebugVisualizerCamera(
-        max(w, h) * 0.9, 0.0, -60.0, (w / 2, h / 2, 0.0), physicsClientId=client
-    )

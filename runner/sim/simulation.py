@@ -16,7 +16,7 @@ import numpy as np
 from robots.kinematics import Command
 from robots.lidar import Scan
 from robots.spec import RobotSpec
-from runner.sim import bodies, scenery
+from runner.sim import bodies, overlay, scenery
 from runner.sim.bodies import DriveMode, LoadedRobot, wheel_speeds
 from runner.sim.bullet import (
     RAY_BATCH,
@@ -75,6 +75,7 @@ class Sim:
         self._client = client
         self._finalizer = weakref.finalize(self, disconnect, client)
         self.world = world
+        self.gui = bool(gui)
         self.drive: DriveMode = drive
         self.physics_dt = float(physics_dt)
         self.contacts = bool(contacts)
@@ -85,20 +86,24 @@ class Sim:
         self._names: dict[int, str] = {}
         self._robots: dict[str, LoadedRobot] = {}
         self._moving: dict[str, tuple[int, float]] = {}  # name -> (body, centre height)
+        #: A GUI's window shows the floor from the first step on, after the bodies it starts
+        #: with are loaded.
+        self._drawing_paused = self.gui
         pb.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, physicsClientId=client)
         pb.setGravity(0.0, 0.0, -GRAVITY if drive == "wheels" else 0.0, physicsClientId=client)
         self._add_scenery(fence, gui)
 
     def _add_scenery(self, fence: bool, gui: bool) -> None:
-        """Load the floor, the fence when asked, the static mesh if any, and aim a GUI camera."""
+        """Ready a GUI's window, then load the floor, the fence when asked and the static mesh
+        if any."""
+        if gui:
+            overlay.prepare_window(self._client)
         size = self.world.scenario.floor.size
         self._floor = self._register(FLOOR, scenery.add_floor(self._client, size))
         if fence:
             self._register(FENCE, scenery.add_fence(self._client, size))
         if self.world.static_mesh is not None:
             self._register(STATIC, scenery.add_static(self._client, self.world.static_mesh))
-        if gui:
-            scenery.aim_camera(self._client, size)
 
     # ----------------------------------------------------------------------- lifetime
 
@@ -257,6 +262,9 @@ class Sim:
         c = self.client_id
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
             raise SimError(f"step count must be a non-negative integer, got {n!r}")
+        if self._drawing_paused:
+            overlay.show_floor(c, self.world)
+            self._drawing_paused = False
         for _ in range(n):
             pb.stepSimulation(physicsClientId=c)
 
