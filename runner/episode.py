@@ -146,6 +146,7 @@ def _loop(
     interrupted = False
     obs, infos = first
     view = EpisodeView.of(env, stack) if options.gui else None
+    paced_from = time.perf_counter()  # real time counts from the first tick, not from reset
     try:
         decision = _decide(env, stack, obs, infos)
         _sample(env, stack, history)
@@ -165,7 +166,7 @@ def _loop(
                 wall = time.perf_counter() - wall0
                 progress(Progress(env.time, env.max_time, done, len(env.states), wall))
             if options.realtime:
-                lag = env.time - (time.perf_counter() - wall0)
+                lag = env.time - (time.perf_counter() - paced_from)
                 if lag > 0:
                     time.sleep(lag)
     except KeyboardInterrupt:
