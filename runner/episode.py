@@ -29,6 +29,7 @@ from runner.env import FleetEnv
 from runner.env.state import RobotState
 from runner.env.timing import StageTimes
 from runner.episode_log import EpisodeLog
+from runner.episode_view import EpisodeView
 from runner.policy.stack import Decision, PlannerStack, StackOptions, robot_generators
 from runner.sim import DriveMode
 from worlds.world import World
@@ -147,6 +148,8 @@ def _loop(
     timings = env.timings
     interrupted = False
     obs, infos = first
+    view = EpisodeView.of(env, stack) if options.gui else None
+    paced_from = time.perf_counter()  # real time counts from the first tick, not from reset
     try:
         decision = _decide(env, stack, obs, infos)
         _sample(env, stack, history)
@@ -154,6 +157,8 @@ def _loop(
         while env.agents:
             if env.tick > 0:
                 decision = _decide(env, stack, obs, infos)
+            if view is not None:
+                view.update()
             obs, _, _, _, infos = env.step(decision.actions)
             _sample(env, stack, history)
             c2 = time.perf_counter()
@@ -164,7 +169,7 @@ def _loop(
                 wall = time.perf_counter() - wall0
                 progress(Progress(env.time, env.max_time, done, len(env.states), wall))
             if options.realtime:
-                lag = env.time - (time.perf_counter() - wall0)
+                lag = env.time - (time.perf_counter() - paced_from)
                 if lag > 0:
                     time.sleep(lag)
     except KeyboardInterrupt:
