@@ -32,11 +32,14 @@ from tests.x_screen import screenshot, virtual_screen, xvfb_binary
 from worlds.scenario import Pose2D
 
 #: The GUI run's sim-time limit (s), and the sim time whose progress line cues the
-#: screenshot: a second before the end, as the run is paced to real time.
-GUI_MAX_TIME = 3.0
-SHOT_AT = 2.0
-#: Wall time (s) the window gets to draw the latest tick before the screenshot.
+#: screenshot: three seconds before the end, as the run is paced to real time.
+GUI_MAX_TIME = 4.0
+SHOT_AT = 1.0
+#: Wall time (s) the window gets to draw the latest tick before a screenshot, how many
+#: looks it gets, and the mean pixel value under which a screenshot is still blank.
 SETTLE = 0.3
+DRAW_TRIES = 8
+BLANK_MEAN = 10.0
 #: The longest (s) the GUI run may take before the test gives up on it.
 RUN_TIMEOUT = 90.0
 #: Least share of the screen in the floor's and the shelves' colours, least pixels in the
@@ -75,6 +78,18 @@ def _body_rgb(spec: str) -> tuple[float, ...]:
     return tuple(float(v) for v in colour.get("rgba", "").split()[:3])
 
 
+def _first_drawn(display: str) -> np.ndarray:
+    """A screenshot once the window has drawn a frame: on a loaded machine the first frames
+    can come late, so look again every :data:`SETTLE` seconds for a while."""
+    shot = screenshot(display)
+    for _ in range(DRAW_TRIES):
+        time.sleep(SETTLE)
+        shot = screenshot(display)
+        if shot.mean() > BLANK_MEAN:
+            break
+    return shot
+
+
 def _run_and_shoot(display: str, tmp_path: Path) -> tuple[int, str, np.ndarray]:
     """Run `aisle run warehouse_small --gui` on ``display``; its exit status, its output and
     a screenshot taken once the run has passed :data:`SHOT_AT` s of sim time (the log is
@@ -97,8 +112,7 @@ def _run_and_shoot(display: str, tmp_path: Path) -> tuple[int, str, np.ndarray]:
                 assert line is not None, "the run ended before the screenshot"
                 found = _PROGRESS.search(line)
                 if found and float(found.group(1)) >= SHOT_AT:
-                    time.sleep(SETTLE)
-                    shot = screenshot(display)
+                    shot = _first_drawn(display)
             code = proc.wait(timeout=max(1.0, deadline - time.monotonic()))
         finally:
             proc.kill()
