@@ -92,23 +92,17 @@ def segment_distances(centres: np.ndarray, segments: np.ndarray) -> np.ndarray:
     return np.hypot(d[..., 0], d[..., 1])
 
 
-def stopping_discs(
-    xy: np.ndarray, yaw: np.ndarray, speed: np.ndarray, radius: np.ndarray,
-    accel: np.ndarray, dt: float,
-) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """Discs (K, 3) x, y, r covering where each robot can be before it stops: from where it
-    is along its heading, one tick at its speed and then its braking distance, a disc every
-    radius; and (K,) the index of the robot each disc belongs to."""
-    v = np.maximum(np.asarray(speed, dtype=float), 0.0)
-    r = np.asarray(radius, dtype=float)
-    reach = v * dt + v * v / (2.0 * np.asarray(accel, dtype=float))
-    count = np.ceil(reach / r).astype(np.int64) + 1
-    owner = np.repeat(np.arange(len(v)), count)
-    k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
-    s = np.minimum(k * r[owner], reach[owner])
-    c, si = np.cos(np.asarray(yaw)[owner]), np.sin(np.asarray(yaw)[owner])
-    discs = np.column_stack([xy[owner, 0] + s * c, xy[owner, 1] + s * si, r[owner]])
-    return discs, owner
+def bisectors(here: np.ndarray, others: np.ndarray) -> np.ndarray:
+    """(K, 4) the half-planes a robot at ``here`` keeps to against moving robots at
+    ``others`` (K, 2): each the perpendicular bisector of the two centres, as its midpoint
+    and its unit normal toward the other robot (mx, my, nx, ny). Each robot stays on its
+    own side, so two robots that both do can never meet, however either turns."""
+    d = np.asarray(others, dtype=float).reshape(-1, 2) - np.asarray(here, dtype=float)
+    n = np.hypot(d[:, 0], d[:, 1])
+    keep = n > 1e-9
+    d, n = d[keep], n[keep]
+    mid = np.asarray(here, dtype=float) + 0.5 * d
+    return np.column_stack([mid, d / n[:, None]])
 
 
 class SafetyLayer:
@@ -140,17 +134,19 @@ class SafetyLayer:
         cmd: Command,
         points: np.ndarray,
         discs: np.ndarray | None = None,
+        planes: np.ndarray | None = None,
     ) -> Verdict:
         """The command to drive: ``cmd`` itself when the robot can still stop in time after
         one tick of it, else slowed, or braked along the arc it is on (where the last check
         found room to stop). ``points`` (N, 2) are sensed obstacle points, ``discs`` (K, 3)
-        other robots' stopping discs (x, y, r)."""
+        robots standing still (x, y, r), ``planes`` (P, 4) the bisectors to moving robots
+        (see :func:`bisectors`)."""
         lim, dt = self.limits, self.dt
         reached = limit_command(cmd, velocity, lim, dt)
         if reached.v <= STILL:
             return Verdict(cmd)
         reach = self.stopping_distance(reached.v) + self.params.step
-        obstacles = self._obstacles(pose, points, discs, reach)
+        obstacles = self._obstacles(pose, points, discs, planes, reach)
         free = self._free_distance(pose, reached, obstacles, reach)
         if self.stopping_distance(reached.v) <= free:
             return Verdict(cmd)
@@ -175,10 +171,15 @@ class SafetyLayer:
         return Command(0.0, velocity.omega * braking / velocity.v)
 
     def _obstacles(
-        self, pose: Pose2D, points: np.ndarray, discs: np.ndarray | None, reach: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Everything within reach: (N, 3) discs (sensed points with r = 0, the other robots'
-        stopping discs) and (S, 4) the static map's segments."""
+        self,
+        pose: Pose2D,
+        points: np.ndarray,
+        discs: np.ndarray | None,
+        planes: np.ndarray | None,
+        reach: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Everything within reach: (N, 3) discs (sensed points with r = 0, robots standing
+        still), (S, 4) the static map's segments and (P, 4) the bisectors to moving robots."""
         reach_all = reach + self.radius + self.params.margin
         parts = []
         if len(points):
@@ -192,41 +193,60 @@ class SafetyLayer:
         segments = (
             self.static.near(pose.x, pose.y, reach_all) if self.static else np.empty((0, 4))
         )
-        return found, segments
+        near_planes = np.empty((0, 4))
+        if planes is not None and len(planes):
+            p = np.asarray(planes, dtype=float)
+            near_planes = p[_plane_gaps(np.array([[pose.x, pose.y]]), p)[0] <= reach_all]
+        return found, segments, near_planes
 
     def _free_distance(
         self,
         pose: Pose2D,
         reached: Command,
-        obstacles: tuple[np.ndarray, np.ndarray],
+        obstacles: tuple[np.ndarray, np.ndarray, np.ndarray],
         reach: float,
     ) -> float:
         """Arc length (m) the robot can drive along the command's arc before it would come
         closer than the margin to anything it is not already closer to."""
-        discs, segments = obstacles
-        if len(discs) == 0 and len(segments) == 0:
+        discs, segments, planes = obstacles
+        if len(discs) == 0 and len(segments) == 0 and len(planes) == 0:
             return math.inf
         step = self.params.step
         s = np.arange(step, reach + step, step)
         centres = _arc(pose, reached.omega / reached.v, s)
         here = np.array([[pose.x, pose.y]])
         ox, oy, orad = discs[:, 0], discs[:, 1], discs[:, 2]
+        # A bisector is shared by two robots: each keeps half the margin to it.
+        margins = np.concatenate(
+            [np.full(len(discs) + len(segments), self.params.margin),
+             np.full(len(planes), 0.5 * self.params.margin)]
+        )  # fmt: skip
         now = np.concatenate(
-            [np.hypot(ox - pose.x, oy - pose.y) - orad, segment_distances(here, segments)[0]]
-        )
+            [np.hypot(ox - pose.x, oy - pose.y) - orad, segment_distances(here, segments)[0],
+             _plane_gaps(here, planes)[0]]
+        )  # fmt: skip
         ahead = np.hstack(
             [
                 np.hypot(centres[:, 0, None] - ox[None, :], centres[:, 1, None] - oy[None, :])
                 - orad[None, :],
                 segment_distances(centres, segments),
+                _plane_gaps(centres, planes),
             ]
         )
-        allowed = np.minimum(self.params.margin, now - self.radius) - 1e-9
+        allowed = np.minimum(margins, now - self.radius) - 1e-9
         bad = (ahead - self.radius < allowed[None, :]).any(axis=1)
         if not bad.any():
             return math.inf
         first = int(np.argmax(bad))
         return max(0.0, float(s[first]) - step)
+
+
+def _plane_gaps(centres: np.ndarray, planes: np.ndarray) -> np.ndarray:
+    """(M, P) distance from each centre to each bisector, on the centre's own side."""
+    if len(planes) == 0:
+        return np.empty((len(centres), 0))
+    rel = planes[None, :, :2] - centres[:, None, :]
+    return (rel * planes[None, :, 2:]).sum(axis=2)
 
 
 def _arc(pose: Pose2D, kappa: float, s: np.ndarray) -> np.ndarray:

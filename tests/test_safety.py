@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from planners.local_types import STOP, Command
 from planners.outcomes import EventKind
-from planners.safety import SafetyLayer, SafetyMap, SafetyParams, stopping_discs
+from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
 from robots.kinematics import UnicycleLimits, integrate, limit_command
 from worlds.scenario import Pose2D
 
@@ -96,26 +96,49 @@ def test_an_intervention_says_what_it_did_and_why():
     assert stop.kind is EventKind.SAFETY_STOP and stop.command.v == 0.0
 
 
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    asks=st.lists(
+        st.tuples(st.floats(0.0, 1.2), st.floats(-2.0, 2.0), st.floats(0.0, 1.2),
+                  st.floats(-2.0, 2.0)),
+        min_size=1, max_size=40,
+    ),
+)  # fmt: skip
+def test_robots_that_both_keep_to_their_bisectors_never_meet(seed, asks):
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-1.0, 1.0, size=2)
+    b = a + rng.uniform(0.7, 2.5) * np.array([math.cos(t := rng.uniform(-3, 3)), math.sin(t)])
+    poses = [Pose2D(*a, rng.uniform(-3, 3)), Pose2D(*b, rng.uniform(-3, 3))]
+    velocity = [STOP, STOP]
+    layers = [SafetyLayer(RADIUS, LIMITS, DT), SafetyLayer(RADIUS, LIMITS, DT)]
+    for va, wa, vb, wb in asks:
+        for _ in range(4):
+            xy = np.array([[p.x, p.y] for p in poses])
+            for i, cmd in enumerate((Command(va, wa), Command(vb, wb))):
+                planes = bisectors(xy[i], xy[1 - i : 2 - i])
+                verdict = layers[i].check(poses[i], velocity[i], cmd, np.empty((0, 2)),
+                                          planes=planes)  # fmt: skip
+                velocity[i] = limit_command(verdict.command, velocity[i], LIMITS, DT)
+            poses = [integrate(p, v, DT) for p, v in zip(poses, velocity, strict=True)]
+            gap = math.dist((poses[0].x, poses[0].y), (poses[1].x, poses[1].y)) - 2 * RADIUS
+            assert gap > 0.0
+
+
 def test_two_robots_head_on_both_stop_apart():
     layers = [SafetyLayer(RADIUS, LIMITS, DT), SafetyLayer(RADIUS, LIMITS, DT)]
     poses = [Pose2D(0.0, 0.0, 0.0), Pose2D(4.0, 0.0, math.pi)]
     velocity = [Command(1.2, 0.0), Command(1.2, 0.0)]
-    closest = math.inf
     for _ in range(120):
         xy = np.array([[p.x, p.y] for p in poses])
-        yaw = np.array([p.yaw for p in poses])
-        speed = np.array([v.v for v in velocity])
-        discs, owner = stopping_discs(
-            xy, yaw, speed, np.full(2, RADIUS), np.full(2, LIMITS.max_accel), DT
-        )
         for i in range(2):
             verdict = layers[i].check(
-                poses[i], velocity[i], Command(1.2, 0.0), np.empty((0, 2)), discs[owner != i]
-            )
+                poses[i], velocity[i], Command(1.2, 0.0), np.empty((0, 2)),
+                planes=bisectors(xy[i], xy[1 - i : 2 - i]),
+            )  # fmt: skip
             velocity[i] = limit_command(verdict.command, velocity[i], LIMITS, DT)
         poses = [integrate(p, v, DT) for p, v in zip(poses, velocity, strict=True)]
-        closest = min(closest, math.dist((poses[0].x, poses[0].y), (poses[1].x, poses[1].y)))
-    assert closest > 2 * RADIUS
+    gap = math.dist((poses[0].x, poses[0].y), (poses[1].x, poses[1].y)) - 2 * RADIUS
+    assert 0.0 < gap < 0.2  # they stop face to face, keeping the margin between them
     assert all(v.v == 0.0 for v in velocity)
 
 

@@ -20,7 +20,7 @@ from planners import grid_search, smoothing
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import Command
 from planners.outcomes import EventKind
-from planners.safety import SafetyLayer, SafetyMap, SafetyParams, stopping_discs
+from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
 from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
@@ -33,6 +33,9 @@ from worlds.scenario import PlannerChoice, Pose2D
 FLEET_APPROACH_SPEED = 1.0
 #: Two stalled robots whose surfaces are closer than this (m) are in a deadlock.
 DEADLOCK_GAP = 1.0
+#: Other robots within this (m, centre to centre) are checked by a robot's safety layer:
+#: beyond the largest stopping reach of two robots (about 2 x 1.9 m for tuggers).
+NEIGHBOUR_RANGE = 5.0
 
 
 @dataclass(frozen=True)
@@ -168,9 +171,7 @@ class PlannerStack:
         actions: dict[str, Command] = {}
         give_up: list[str] = []
         tired = self._tired()
-        c0 = time.perf_counter()
-        discs, owners = self._stopping_discs(infos[live[0]]["fleet"])
-        self.safety_seconds += time.perf_counter() - c0
+        fleet = infos[live[0]]["fleet"]
         for rid in live:
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
             velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
@@ -182,8 +183,7 @@ class PlannerStack:
                 t, poses[rid], velocity, goal, int(info["task"]), sensed, waits.get(rid, False)
             )
             if rid in self.safety:
-                others = discs[owners != int(info["index"])]
-                cmd = self._guard(rid, t, poses[rid], velocity, cmd, sensed.points, others)
+                cmd = self._guard(rid, t, poses[rid], velocity, cmd, sensed.points, fleet)
             actions[rid] = cmd
             if pilot.gave_up:
                 give_up.append(rid)
@@ -196,25 +196,27 @@ class PlannerStack:
             return set()
         return {rid for rid, flag in zip(self.ids, tired, strict=True) if flag}
 
-    def _stopping_discs(self, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Every robot on the floor as the discs it may cover before it stops, and whose
-        (ended robots stand still)."""
-        if not self.safety:
-            return np.empty((0, 3)), np.empty(0, dtype=np.int64)
-        on = np.flatnonzero(fleet[:, 5] > 0)
-        speed = np.where(fleet[on, 6] > 0, fleet[on, 3], 0.0)
-        discs, owner = stopping_discs(
-            fleet[on, :2], fleet[on, 2], speed, fleet[on, 4], self._accels[on], self._dt
-        )
-        return discs, on[owner]
+    def _neighbours(self, rid: str, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The other robots on the floor near ``rid``: still ones as discs (x, y, r), moving
+        ones as the bisectors both keep to (see planners.safety.bisectors)."""
+        i = self.ids.index(rid)
+        here = fleet[i, :2]
+        near = np.hypot(fleet[:, 0] - here[0], fleet[:, 1] - here[1]) <= NEIGHBOUR_RANGE
+        near &= fleet[:, 5] > 0
+        near[i] = False
+        still = near & (fleet[:, 6] == 0)
+        moving = near & (fleet[:, 6] > 0)
+        discs = fleet[still][:, [0, 1, 4]]
+        return discs, bisectors(here, fleet[moving, :2])
 
     def _guard(
         self, rid: str, t: float, pose: Pose2D, velocity: Command, cmd: Command,
-        points: np.ndarray, discs: np.ndarray,
+        points: np.ndarray, fleet: np.ndarray,
     ) -> Command:  # fmt: skip
         """The command through the robot's safety layer; a new intervention is an event."""
         c0 = time.perf_counter()
-        verdict = self.safety[rid].check(pose, velocity, cmd, points, discs)
+        discs, planes = self._neighbours(rid, fleet)
+        verdict = self.safety[rid].check(pose, velocity, cmd, points, discs, planes)
         self.safety_seconds += time.perf_counter() - c0
         last = self._last_intervention[rid]
         if verdict.kind is not None and verdict.kind != last:
