@@ -20,6 +20,7 @@ import numpy as np
 
 from planners.local_types import Command
 from planners.outcomes import EventKind
+from planners.safety_kernel import free_distance_kernel
 from robots.kinematics import UnicycleLimits, limit_command
 from worlds.scenario import Pose2D
 
@@ -78,18 +79,6 @@ class SafetyMap:
             & (self._hi[:, 1] >= y - reach)
         )
         return self.segments[keep]
-
-
-def segment_distances(centres: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """(M, S) distance from each centre (M, 2) to each segment (S, 4)."""
-    a, b = segments[:, :2], segments[:, 2:]
-    ab = b - a
-    length2 = np.maximum((ab * ab).sum(axis=1), 1e-18)
-    rel = centres[:, None, :] - a[None, :, :]
-    t = np.clip((rel * ab[None, :, :]).sum(axis=2) / length2[None, :], 0.0, 1.0)
-    closest = a[None, :, :] + t[..., None] * ab[None, :, :]
-    d = centres[:, None, :] - closest
-    return np.hypot(d[..., 0], d[..., 1])
 
 
 def bisectors(here: np.ndarray, others: np.ndarray) -> np.ndarray:
@@ -190,9 +179,7 @@ class SafetyLayer:
             close = np.hypot(d[:, 0] - pose.x, d[:, 1] - pose.y) <= reach_all + d[:, 2]
             parts.append(d[close])
         found = np.vstack(parts) if parts else np.empty((0, 3))
-        segments = (
-            self.static.near(pose.x, pose.y, reach_all) if self.static else np.empty((0, 4))
-        )
+        segments = self.static.near(pose.x, pose.y, reach_all) if self.static else np.empty((0, 4))
         near_planes = np.empty((0, 4))
         if planes is not None and len(planes):
             p = np.asarray(planes, dtype=float)
@@ -211,34 +198,10 @@ class SafetyLayer:
         discs, segments, planes = obstacles
         if len(discs) == 0 and len(segments) == 0 and len(planes) == 0:
             return math.inf
-        step = self.params.step
-        s = np.arange(step, reach + step, step)
-        centres = _arc(pose, reached.omega / reached.v, s)
-        here = np.array([[pose.x, pose.y]])
-        ox, oy, orad = discs[:, 0], discs[:, 1], discs[:, 2]
-        # A bisector is shared by two robots: each keeps half the margin to it.
-        margins = np.concatenate(
-            [np.full(len(discs) + len(segments), self.params.margin),
-             np.full(len(planes), 0.5 * self.params.margin)]
+        return free_distance_kernel(
+            pose.x, pose.y, pose.yaw, reached.omega / reached.v, self.params.step, reach,
+            self.radius, self.params.margin, discs, segments, planes,
         )  # fmt: skip
-        now = np.concatenate(
-            [np.hypot(ox - pose.x, oy - pose.y) - orad, segment_distances(here, segments)[0],
-             _plane_gaps(here, planes)[0]]
-        )  # fmt: skip
-        ahead = np.hstack(
-            [
-                np.hypot(centres[:, 0, None] - ox[None, :], centres[:, 1, None] - oy[None, :])
-                - orad[None, :],
-                segment_distances(centres, segments),
-                _plane_gaps(centres, planes),
-            ]
-        )
-        allowed = np.minimum(margins, now - self.radius) - 1e-9
-        bad = (ahead - self.radius < allowed[None, :]).any(axis=1)
-        if not bad.any():
-            return math.inf
-        first = int(np.argmax(bad))
-        return max(0.0, float(s[first]) - step)
 
 
 def _plane_gaps(centres: np.ndarray, planes: np.ndarray) -> np.ndarray:
@@ -249,15 +212,10 @@ def _plane_gaps(centres: np.ndarray, planes: np.ndarray) -> np.ndarray:
     return (rel * planes[None, :, 2:]).sum(axis=2)
 
 
-def _arc(pose: Pose2D, kappa: float, s: np.ndarray) -> np.ndarray:
-    """(M, 2) centres after driving arc lengths ``s`` with curvature ``kappa`` from ``pose``."""
-    yaw = pose.yaw
-    if abs(kappa) < 1e-9:
-        return np.column_stack([pose.x + s * math.cos(yaw), pose.y + s * math.sin(yaw)])
-    turn = yaw + kappa * s
-    return np.column_stack(
-        [
-            pose.x + (np.sin(turn) - math.sin(yaw)) / kappa,
-            pose.y - (np.cos(turn) - math.cos(yaw)) / kappa,
-        ]
-    )
+def warm_up() -> None:
+    """Compile (or load) the free-distance kernel now, so no timed tick pays for it."""
+    layer = SafetyLayer(0.3, UnicycleLimits(1.0, 1.0, 1.0, 1.0), 0.05)
+    point = np.array([[1.0, 0.0]])
+    disc = np.array([[0.0, 1.0, 0.3]])
+    plane = bisectors(np.zeros(2), np.array([[0.0, -1.0]]))
+    layer.check(Pose2D(0.0, 0.0, 0.0), Command(1.0, 0.0), Command(1.0, 0.5), point, disc, plane)

@@ -16,6 +16,9 @@ import numpy as np
 from worlds.routes import route_pose
 from worlds.scenario import BoxShape, MovingObstacle, Pose2D
 
+#: A mover never takes a step that brings it closer than this (m, surface to surface) to
+#: a robot: people and drivers do not walk into a robot, wherever it stands.
+STEP_GAP = 0.05
 #: A mover waits while a robot's surface is this close (m) in front of it ...
 GIVE_WAY_GAP = 0.5
 #: ... anywhere in the half-plane ahead of it (a robot coming in from the side counts: with
@@ -46,6 +49,21 @@ class Movers:
         """Where each mover is now."""
         return {ob.name: route_pose(ob, self.clocks[ob.name]) for ob in self.obstacles}
 
+    def _step_too_close(
+        self,
+        ob: MovingObstacle,
+        robots_xy: np.ndarray,
+        robots_radius: np.ndarray,
+        gap: np.ndarray,
+        dt: float,
+    ) -> bool:
+        """True when the mover's next step would bring it within :data:`STEP_GAP` of a
+        robot it is not already moving away from."""
+        nxt = route_pose(ob, self.clocks[ob.name] + dt)
+        d = robots_xy - np.array([nxt.x, nxt.y])
+        after = np.hypot(d[:, 0], d[:, 1]) - robots_radius - mover_radius(ob)
+        return bool(((after < STEP_GAP) & (after < gap)).any())
+
     def advance(self, dt: float, robots_xy: np.ndarray, robots_radius: np.ndarray) -> None:
         """Walk each mover on by ``dt`` unless a robot stands close in front of it."""
         now = self.poses()
@@ -59,6 +77,7 @@ class Movers:
                 bearing = np.arctan2(d[:, 1], d[:, 0]) - pose.yaw
                 ahead = np.cos(bearing) > math.cos(GIVE_WAY_CONE)
                 blocked = bool(((gap < GIVE_WAY_GAP) & ahead).any())
+                blocked = blocked or self._step_too_close(ob, robots_xy, robots_radius, gap, dt)
             self.waiting[ob.name] = blocked
             if not blocked:
                 self.clocks[ob.name] += dt

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from planners import grid_search, smoothing
+from planners import grid_search, safety, smoothing
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import Command
 from planners.outcomes import EventKind
@@ -138,6 +138,7 @@ class PlannerStack:
         """Load every compiled kernel now, so none compiles inside a timed tick."""
         grid_search.warm_up()
         smoothing.warm_up()
+        safety.warm_up()
         seen = {(c.local_planner, p.spec.name): p for c, p in
                 zip(self.choices.values(), self.pilots.values(), strict=True)}  # fmt: skip
         for (name, _), pilot in seen.items():
