@@ -71,3 +71,12 @@ def test_a_mover_pauses_while_a_robot_stands_in_front_of_it():
     for _ in range(20):
         movers.advance(0.05, np.array([[3.0, 2.0]]), np.array([0.3]))  # the robot moved aside
     assert not movers.waiting["p"] and movers.poses()["p"].x > 2.4
+
+
+def test_a_person_gives_way_earlier_to_a_robot_coming_fast():
+    person = MovingObstacle("p", CylinderShape(0.25, 1.7), ((0.0, 0.0), (10.0, 0.0)), 1.0)
+    robot = np.array([[1.6, 0.0]])  # 1.05 m of free floor between them, dead ahead
+    slow, fast = Movers((person,)), Movers((person,))
+    slow.advance(0.05, robot, np.array([0.3]), np.array([0.0]))
+    fast.advance(0.05, robot, np.array([0.3]), np.array([1.2**2 / 2.0]))
+    assert not slow.waiting["p"] and fast.waiting["p"]

@@ -224,7 +224,7 @@ class FleetEnv(ParallelEnv):
         self._backend.step(self.substeps)
         self.tick += 1
         t = self.time
-        self._movers.advance(self.dt, positions(self.states), self._radii)
+        self._movers.advance(self.dt, positions(self.states), self._radii, self._braking())
         self.mover_poses = self._movers.poses()
         for name, pose in self.mover_poses.items():
             self._backend.set_mover_pose(name, pose)
@@ -252,6 +252,12 @@ class FleetEnv(ParallelEnv):
         truncations = {s.id: s.outcome is Outcome.TIMEOUT for s in live}
         self.agents = [s.id for s in self.states if s.active]
         return self._observations(ids), rewards, terminations, truncations, self._infos(ids)
+
+    def _braking(self) -> np.ndarray:
+        """(N,) how far (m) each robot needs to stop from its speed now (0 once ended)."""
+        return np.array(
+            [s.velocity.v**2 / (2.0 * s.spec.max_accel) if s.active else 0.0 for s in self.states]
+        )
 
     def _move(self, actions: Mapping[str, Any]) -> None:
         """Every running robot's command, within its limits: the unicycle integrated and the

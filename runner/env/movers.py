@@ -64,8 +64,17 @@ class Movers:
         after = np.hypot(d[:, 0], d[:, 1]) - robots_radius - mover_radius(ob)
         return bool(((after < STEP_GAP) & (after < gap)).any())
 
-    def advance(self, dt: float, robots_xy: np.ndarray, robots_radius: np.ndarray) -> None:
-        """Walk each mover on by ``dt`` unless a robot stands close in front of it."""
+    def advance(
+        self,
+        dt: float,
+        robots_xy: np.ndarray,
+        robots_radius: np.ndarray,
+        robots_braking: np.ndarray | None = None,
+    ) -> None:
+        """Walk each mover on by ``dt`` unless a robot stands close in front of it: within
+        :data:`GIVE_WAY_GAP` plus the distance the robot needs to stop (``robots_braking``,
+        m; a person steps aside for a robot that is coming fast)."""
+        reach = GIVE_WAY_GAP if robots_braking is None else GIVE_WAY_GAP + robots_braking
         now = self.poses()
         for ob in self.obstacles:
             pose = now[ob.name]
@@ -76,7 +85,7 @@ class Movers:
                 gap = dist - robots_radius - mover_radius(ob)
                 bearing = np.arctan2(d[:, 1], d[:, 0]) - pose.yaw
                 ahead = np.cos(bearing) > math.cos(GIVE_WAY_CONE)
-                blocked = bool(((gap < GIVE_WAY_GAP) & ahead).any())
+                blocked = bool(((gap < reach) & ahead).any())
                 blocked = blocked or self._step_too_close(ob, robots_xy, robots_radius, gap, dt)
             self.waiting[ob.name] = blocked
             if not blocked:
