@@ -10,6 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from planners.apf import ApfParams, Mode
+from planners.apf.scan_geometry import densified
+from planners.apf.virtual_target import BoundaryFollower
 from planners.local_registry import (
     UnknownLocalPlannerError,
     local_planner_names,
@@ -118,3 +120,35 @@ def test_bad_parameters_are_rejected_clearly():
     with pytest.raises(UnknownLocalPlannerError, match="unknown local planner 'rrt'"):
         make_local_planner("rrt", LIMITS, 0.05, rng, 0.3)
     assert issubclass(UnknownLocalPlannerError, AisleError)
+
+
+def _scan(points: np.ndarray, labels: np.ndarray) -> LocalObservation:
+    """An observation of these points, robot at the origin."""
+    return LocalObservation(
+        0.0, Pose2D(0.0, 0.0, 0.0), Command(0.0, 0.0), (5.0, 0.0), (5.0, 0.0), points, labels
+    )
+
+
+def test_the_surface_is_not_filled_in_across_the_open_side_of_a_u():
+    # One label (a U seen from inside): the two arms' ends are scan neighbours 2 m apart.
+    pts = np.array([[1.0, -1.0], [1.0, -0.8], [1.0, 0.8], [1.0, 1.0]])
+    filled = densified(_scan(pts, np.zeros(4, dtype=np.int64)), 0.05, 0.5)
+    between = filled.points[(filled.points[:, 1] > -0.75) & (filled.points[:, 1] < 0.75)]
+    assert len(between) == 0
+    assert len(filled.points) > len(pts)
+
+
+def test_the_boundary_follower_keeps_to_one_wall_of_a_corridor():
+    # A corridor along x between walls at y = 0 and y = 1.6; the robot follows the lower
+    # wall eastward (the wall on its right), then drifts nearer the upper one.
+    xs = np.arange(-3.0, 3.0, 0.05)
+    lower = np.column_stack([xs, np.zeros_like(xs)])
+    upper = np.column_stack([xs, np.full_like(xs, 1.6)])
+    pts = np.vstack([lower, upper])
+    labels = np.repeat([0, 1], len(xs))
+    p = ApfParams()
+    follower = BoundaryFollower(side=-1.0, direction=np.array([1.0, 0.0]))
+    follower.target(p, _scan(pts, labels), np.array([0.0, 0.6]))
+    target = follower.target(p, _scan(pts, labels), np.array([0.1, 1.0]))
+    assert target[0] > 0.1  # still eastward, along the lower wall
+    assert target[1] < 1.0  # and back toward it

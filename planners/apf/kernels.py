@@ -14,13 +14,14 @@ import numpy as np
 
 @numba.njit(cache=True)
 def densify_kernel(
-    points: np.ndarray, labels: np.ndarray, spacing: float
+    points: np.ndarray, labels: np.ndarray, spacing: float, join: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Points and labels with the surface between scan neighbours of one obstacle filled in.
 
     One function because its two passes (count the filled-in points to size the output,
     then write them) must agree on which neighbours are joined: neighbours with the same
-    label, the last point wrapping round to the first when there are more than two.
+    label and less than ``join`` apart, the last point wrapping round to the first when
+    there are more than two.
     """
     n = points.shape[0]
     total = n
@@ -28,7 +29,8 @@ def densify_kernel(
         j = (i + 1) % n
         if labels[i] == labels[j] and (j != 0 or n > 2):
             d = math.hypot(points[j, 0] - points[i, 0], points[j, 1] - points[i, 1])
-            total += max(math.ceil(d / spacing) - 1, 0)
+            if d < join:
+                total += max(math.ceil(d / spacing) - 1, 0)
     out = np.empty((total, 2), np.float64)
     out_labels = np.empty(total, np.int64)
     k = 0
@@ -40,7 +42,7 @@ def densify_kernel(
         j = (i + 1) % n
         if labels[i] == labels[j] and (j != 0 or n > 2):
             d = math.hypot(points[j, 0] - points[i, 0], points[j, 1] - points[i, 1])
-            m = max(math.ceil(d / spacing) - 1, 0)
+            m = max(math.ceil(d / spacing) - 1, 0) if d < join else 0
             for q in range(1, m + 1):
                 t = q / (m + 1)
                 out[k, 0] = points[i, 0] + t * (points[j, 0] - points[i, 0])

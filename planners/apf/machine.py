@@ -6,7 +6,9 @@ goal) it tries, if enabled, simulated annealing: a Metropolis search from the tr
 for a nearby point out of the basin, which becomes a temporary target (``ESCAPE``). If
 annealing is off or fails, a virtual target point beside the robot (``VIRTUAL``) leads it
 out: on the freer side, ``R_c + phi`` away, across the goal direction (Fig. 6); when the robot
-is caught again near a known minimum the next virtual target turns further round.
+is caught again near a known minimum the next virtual target turns further round. The
+virtual target then moves along the blocking obstacle's boundary (Aisle's addition); a
+robot that stalls along it turns round and follows the boundary the other way.
 Then back to ``APF``. Every transition is a :class:`LocalEvent`.
 
 The same class is every APF variant of the registry: classic or improved repulsion, with or
@@ -83,6 +85,7 @@ class ApfPlanner:
     _history: deque[tuple[float, float, float, float]] = field(default_factory=deque, init=False)
     _traps: list[Trap] = field(default_factory=list, init=False)
     _follower: BoundaryFollower = field(default_factory=BoundaryFollower, init=False)
+    _follow_trap: Trap | None = field(default=None, init=False)
 
     @property
     def mode(self) -> Mode:
@@ -103,6 +106,7 @@ class ApfPlanner:
         self._history.clear()
         self._traps.clear()
         self._follower.side = 0.0
+        self._follow_trap = None
 
     # ----------------------------------------------------------------- one control tick
     def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
@@ -117,7 +121,7 @@ class ApfPlanner:
             self._mode = Mode.DONE
             events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, (float(x[0]), float(x[1]))))
             return self._stop(obs), events
-        obs = densified(obs, self.params.surface_spacing)
+        obs = densified(obs, self.params.surface_spacing, self.params.surface_join)
         nearest = nearest_per_obstacle(x, obs.points, obs.clusters)
         tick = _Tick(obs, x, goal, nearest, events)
         f = shaped_force(self.params, x, self._target(tick), nearest, goal)
@@ -125,6 +129,9 @@ class ApfPlanner:
         if self._mode is Mode.APF and self._is_minimum(obs.time, x, goal, f, to_goal, on_path):
             tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f)})
             return self._escape(tick), events
+        if self._mode is Mode.VIRTUAL and self._follower.side and self._stalled(obs.time, x):
+            tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f), "stalled": 1.0})
+            return self._turn_round(tick), events
         return self._drive(obs, f), events
 
     def _target(self, tick: _Tick) -> np.ndarray:
@@ -163,9 +170,7 @@ class ApfPlanner:
         goal when heading for it, or in distance driven when following a global path
         (whose detours may lead away from the goal). Never within ``minimum_clearance``."""
         p = self.params
-        self._history.append((t, to_goal, float(x[0]), float(x[1])))
-        while self._history and self._history[0][0] < t - p.progress_window:
-            self._history.popleft()
+        self._record(t, x, to_goal)
         if to_goal < p.minimum_clearance:
             return False
         if norm(f) < p.min_force * max(p.field_params.k_att, EPS):
@@ -174,7 +179,40 @@ class ApfPlanner:
         progress = math.hypot(x[0] - x0, x[1] - y0) if on_path else d0 - to_goal
         return t - t0 >= p.progress_window - EPS and progress < p.progress_min
 
+    def _record(self, t: float, x: np.ndarray, to_goal: float) -> None:
+        """Add this tick to the progress history and drop what is older than the window."""
+        self._history.append((t, to_goal, float(x[0]), float(x[1])))
+        while self._history and self._history[0][0] < t - self.params.progress_window:
+            self._history.popleft()
+
+    def _stalled(self, t: float, x: np.ndarray) -> bool:
+        """Following a boundary, the robot moved less than ``progress_min`` over the last
+        ``progress_window``: the way along the boundary is closed (a gap it does not fit)."""
+        p = self.params
+        self._record(t, x, 0.0)
+        t0, _, x0, y0 = self._history[0]
+        moved = math.hypot(x[0] - x0, x[1] - y0)
+        return t - t0 >= p.progress_window - EPS and moved < p.progress_min
+
     # ----------------------------------------------------------------- escapes
+    def _turn_round(self, tick: _Tick) -> Command:
+        """Stalled along a boundary: follow it the other way, and place later virtual
+        targets of this trap on that side (a Bug-style reversal; counts as an escape)."""
+        self.escapes += 1
+        self._history.clear()
+        if self.escapes > self.params.max_escapes:
+            self._mode = Mode.GAVE_UP
+            tick.emit(EventKind.GAVE_UP, {"escapes": self.escapes - 1.0})
+            return self._stop(tick.obs)
+        if self._follow_trap is not None:
+            self._follow_trap.side = -self._follow_trap.side
+        self._follower.turn()
+        self._temp_since = tick.obs.time
+        vt = self._follower.target(self.params, tick.obs, tick.x)
+        self._temp_target = vt
+        tick.emit(EventKind.VIRTUAL_TARGET_SET, {"x": float(vt[0]), "y": float(vt[1])})
+        return self._drive_to(tick, vt)
+
     def _escape(self, tick: _Tick) -> Command:
         """Leave a minimum: annealing on a trap's first visit, else (or when it fails) a
         virtual target; give up after ``max_escapes``, or at once for plain APF."""
@@ -225,6 +263,7 @@ class ApfPlanner:
         tick.emit(EventKind.VIRTUAL_TARGET_SET, {"x": float(vt[0]), "y": float(vt[1])})
         self._set_target(vt, Mode.VIRTUAL, tick.obs.time, x)
         if p.follow_boundary:
+            self._follow_trap = trap
             self._follower.start(p, x, vt, tick.goal, trap)
             self._temp_distance = p.follow_time * HOLD_SPEED_SHARE * self.limits.max_speed
         return vt

@@ -38,6 +38,7 @@ _POSITIVE = (
     "goal_fade",
     "slide_distance",
     "escape_lead",
+    "surface_join",
     "bumper",
     "bumper_gain",
     "follow_lookahead",
@@ -121,7 +122,12 @@ class ApfParams:
     #: (``follow_lookahead`` m ahead, ``follow_clearance`` m off it) until the robot is
     #: ``leave_margin`` m nearer the goal than the trap with a free way to it, for at most
     #: ``follow_time`` s; off, it stays a fixed point beside the trap (which sent robots
-    #: back into concave corners).
+    #: back into concave corners). The boundary is kept on the side away from the virtual
+    #: target and is one boundary: the point followed is the nearest within a robot's width
+    #: of the last one, so a wall across a corridor is never taken for it (taking the
+    #: nearest obstacle instead looped robots round pockets). A robot that moves less than
+    #: ``progress_min`` over ``progress_window`` while following (a gap it does not fit)
+    #: turns round and follows the boundary the other way, as Bug-style followers do.
     follow_boundary: bool = True
     follow_lookahead: float = 0.8
     follow_clearance: float = 0.3
@@ -141,6 +147,11 @@ class ApfParams:
     #: Between neighbouring scan points of one obstacle the surface is filled in every
     #: this many metres, so a corner between two beams still brakes and repels.
     surface_spacing: float = 0.05
+    #: ... but only between neighbours less than this (m) apart: the lidar's clusters join
+    #: hits under 0.5 m apart, so a longer step between two scan neighbours of one label
+    #: is where an obstacle seen from inside (a U round the robot) wraps round its open
+    #: side, and filling it in would close the way out.
+    surface_join: float = 0.5
     #: Braking may treat the robot as this much (m) wider than it is (scan points are
     #: sparse, and a box corner between two beams is nearer than the filled-in surface).
     brake_margin: float = 0.0

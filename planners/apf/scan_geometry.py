@@ -35,16 +35,17 @@ def clear(q: np.ndarray, nearest: np.ndarray, radius: float) -> bool:
     return bool(d.min() > radius + CLEAR_MARGIN)
 
 
-def densified(obs: LocalObservation, spacing: float) -> LocalObservation:
+def densified(obs: LocalObservation, spacing: float, join: float) -> LocalObservation:
     """The observation with points filled in along each obstacle's sensed surface
-    (points in scan order; neighbours with the same label, wrapping round, are joined), so
-    a corner between two beams still repels and brakes."""
+    (points in scan order; neighbours with the same label less than ``join`` apart,
+    wrapping round, are joined), so a corner between two beams still repels and brakes."""
     if len(obs.points) < 2:
         return obs
     pts, labels = densify_kernel(
         np.ascontiguousarray(obs.points, dtype=np.float64),
         np.ascontiguousarray(obs.clusters, dtype=np.int64),
         spacing,
+        join,
     )
     return dataclasses.replace(obs, points=pts, clusters=labels)
 

@@ -27,9 +27,6 @@ VT_MIN_RELEASES = 2
 #: While following a boundary, an obstacle nearer than ``follow_clearance`` plus this (m)
 #: is the one followed; with none that near the robot is rounding a corner.
 FOLLOW_SENSE = 0.6
-#: A tangent pointing back against the followed direction by more than 120 degrees (cosine
-#: below this) is turned round, so the robot does not reverse along the boundary.
-FOLLOW_REVERSE = -0.5
 #: Round a corner the followed direction turns 60 degrees toward the obstacle's side.
 FOLLOW_CORNER_TURN = math.pi / 3
 #: The followed direction keeps this share of itself each tick ...
@@ -128,35 +125,40 @@ class BoundaryFollower:
     side: float = 0.0
     direction: np.ndarray = field(default_factory=lambda: np.zeros(2))
     leave_gap: float = 0.0
+    contact: np.ndarray | None = None
 
     def start(
         self, p: ApfParams, x: np.ndarray, vt: np.ndarray, goal: np.ndarray, trap: Trap
     ) -> None:
         """Follow from x toward the first virtual target vt, on the trap's side."""
-        self.side = trap.side
+        # The virtual target is on the trap's side of the goal direction, so the blocking
+        # obstacle is on the other side of the way to it.
+        self.side = -trap.side
+        self.contact = None
         self.direction = (vt - x) / max(norm(vt - x), EPS)
         self.leave_gap = norm(goal - trap.position) - p.leave_margin
 
+    def turn(self) -> None:
+        """Follow the same boundary the other way round."""
+        self.side = -self.side
+        self.direction = -self.direction
+
     def target(self, p: ApfParams, obs: LocalObservation, x: np.ndarray) -> np.ndarray:
-        """The moving virtual target: ahead along the nearest obstacle's boundary with the
-        obstacle on the chosen side, steering to ``follow_clearance`` off it; round a
-        corner (no obstacle near) it turns toward that side."""
+        """The moving virtual target: ahead along the followed boundary with the obstacle on
+        the chosen side, steering to ``follow_clearance`` off it; round a corner (the
+        boundary no longer near) it turns toward that side."""
         side = self.side
         radius = p.field_params.radius
-        if len(obs.points):
-            rel = x - obs.points
-            d = np.hypot(rel[:, 0], rel[:, 1])
-            k = int(np.argmin(d))
-        if len(obs.points) and d[k] - radius < p.follow_clearance + FOLLOW_SENSE:
-            n = rel[k] / max(d[k], EPS)
-            # Obstacle on the right when going left round it (side +1), and vice versa.
+        k = self._contact(p, obs, x)
+        d = norm(x - obs.points[k]) if k >= 0 else math.inf
+        if d - radius < p.follow_clearance + FOLLOW_SENSE:
+            n = (x - obs.points[k]) / max(d, EPS)
+            # The obstacle on the left of the tangent for side +1, on the right for -1.
             t = np.array([-side * n[1], side * n[0]])
-            if float(t @ self.direction) < FOLLOW_REVERSE:
-                t = -t
-            correction = (p.follow_clearance - (d[k] - radius)) * n
+            correction = (p.follow_clearance - (d - radius)) * n
             direction = t + correction
         else:
-            a = -side * FOLLOW_CORNER_TURN
+            a = side * FOLLOW_CORNER_TURN
             c, s_ = math.cos(a), math.sin(a)
             f = self.direction
             direction = np.array([c * f[0] - s_ * f[1], s_ * f[0] + c * f[1]])
@@ -164,6 +166,31 @@ class BoundaryFollower:
         self.direction = FOLLOW_KEEP * self.direction + FOLLOW_TAKE * direction
         self.direction /= max(norm(self.direction), EPS)
         return x + p.follow_lookahead * direction
+
+    def _contact(self, p: ApfParams, obs: LocalObservation, x: np.ndarray) -> int:
+        """Index of the followed boundary's point nearest the robot (-1 when none): the
+        nearest point within a robot's width of the last contact, so the robot keeps to one
+        boundary (a wall across a corridor is another); without one, the nearest point on
+        the followed side of the heading."""
+        if len(obs.points) == 0:
+            return -1
+        rel = obs.points - x
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        if self.contact is not None:
+            c = self.contact
+            near = np.hypot(obs.points[:, 0] - c[0], obs.points[:, 1] - c[1])
+            linked = near < 2.0 * p.field_params.radius
+            if linked.any():
+                k = int(np.argmin(np.where(linked, dist, math.inf)))
+                self.contact = obs.points[k].copy()
+                return k
+        cross = self.direction[0] * rel[:, 1] - self.direction[1] * rel[:, 0]
+        on_side = self.side * cross >= 0.0
+        if not on_side.any():
+            return -1
+        k = int(np.argmin(np.where(on_side, dist, math.inf)))
+        self.contact = obs.points[k].copy()
+        return k
 
     def may_leave(
         self, p: ApfParams, obs: LocalObservation, x: np.ndarray, goal: np.ndarray
