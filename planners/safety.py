@@ -22,6 +22,7 @@ from planners.local_types import Command
 from planners.outcomes import EventKind
 from planners.safety_kernel import free_distance_kernel
 from robots.kinematics import UnicycleLimits, limit_command
+from robots.lidar import LidarModel
 from worlds.scenario import Pose2D
 
 #: Speeds below this (m/s) count as standing still.
@@ -65,20 +66,13 @@ class SafetyMap:
     true surface; built once per world, shared by its robots."""
 
     def __init__(self, segments: np.ndarray) -> None:
-        """Keep the (S, 4) segments and their bounding boxes for the range prefilter."""
-        self.segments = np.asarray(segments, dtype=float).reshape(-1, 4)
-        self._lo = np.minimum(self.segments[:, :2], self.segments[:, 2:])
-        self._hi = np.maximum(self.segments[:, :2], self.segments[:, 2:])
+        """Keep the (S, 4) segments, with the lidar model's range prefilter over them."""
+        self._model = LidarModel(np.asarray(segments, dtype=float).reshape(-1, 4))
+        self.segments = self._model.segments
 
     def near(self, x: float, y: float, reach: float) -> np.ndarray:
         """(K, 4) the segments whose bounding box meets the square of half-side ``reach``."""
-        keep = (
-            (self._lo[:, 0] <= x + reach)
-            & (self._hi[:, 0] >= x - reach)
-            & (self._lo[:, 1] <= y + reach)
-            & (self._hi[:, 1] >= y - reach)
-        )
-        return self.segments[keep]
+        return self._model.segments_near(x, y, reach)
 
 
 def bisectors(here: np.ndarray, others: np.ndarray) -> np.ndarray:
