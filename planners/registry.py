@@ -91,4 +91,8 @@ def make_planner(name: str, **overrides: Any) -> SearchPlanner:
     bad = sorted(set(overrides) - fields)
     if bad:
         raise UnknownPlannerError(f"planner {name!r} has no parameter {bad[0]!r}")
-    return dataclasses.replace(base, config=dataclasses.replace(base.config, **overrides))
+    try:
+        config = dataclasses.replace(base.config, **overrides)
+    except (TypeError, ValueError) as exc:
+        raise UnknownPlannerError(f"planner {name!r}: {exc}") from None
+    return dataclasses.replace(base, config=config)

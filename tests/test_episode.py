@@ -322,3 +322,16 @@ def test_the_safety_layer_is_a_scenario_key_too(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(HEAD_ON.replace("episode: {max_time: 10}", "episode: {safety: maybe}"))
     assert main(["validate", str(bad)]) == 2
+
+
+def test_a_planner_parameter_out_of_its_range_is_one_line_before_the_run(tmp_path, capsys):
+    scenario = tmp_path / "alpha.yaml"
+    scenario.write_text(
+        HEAD_ON.replace(
+            "episode: {max_time: 10}",
+            "episode: {max_time: 10}\nplanner: {global: astar-paper, global_params: {alpha: 5}}",
+        )
+    )
+    assert main(["run", str(scenario), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["aisle: error: planner 'astar-paper': alpha must lie in [0, 1], got 5"]

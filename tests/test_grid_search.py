@@ -222,7 +222,7 @@ def test_registry_names_and_errors():
         make_planner("astar-paper", speed=2)
     assert issubclass(UnknownPlannerError, AisleError)
     assert make_planner("astar-paper", alpha=0.25).config.alpha == 0.25
-    with pytest.raises(ValueError, match="alpha"):
+    with pytest.raises(UnknownPlannerError, match=r"'astar-paper': alpha must lie in \[0, 1\]"):
         make_planner("astar-paper", alpha=1.5)
     with pytest.raises(ValueError, match="connectivity"):
         SearchConfig(connectivity=6)

@@ -20,6 +20,7 @@ from planners import grid_search, safety, smoothing
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import Command
 from planners.outcomes import EventKind
+from planners.registry import make_planner
 from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
 from planners.traffic import RightOfWay, TrafficParams
 from robots.kinematics import UnicycleLimits
@@ -93,6 +94,8 @@ class PlannerStack:
         for robot, rng in zip(env.robot_configs, rngs, strict=True):
             spec = get_spec(robot.spec)
             choice = self._choice(robot.planner or sc.planner)
+            # A bad global planner parameter is one clear error now, not a failed plan later.
+            make_planner(choice.global_planner, **choice.global_params)
             self.choices[robot.id] = choice
             limits = UnicycleLimits.from_spec(spec)
             planner = make_local_planner(
