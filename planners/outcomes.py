@@ -16,6 +16,8 @@ class Outcome(StrEnum):
     COLLIDED = "collided"
     STUCK = "stuck"
     TIMEOUT = "timeout"
+    #: A robot of a lifelong episode (orders) still working when the shift ended.
+    SHIFT_END = "shift_end"
 
 
 #: The state of a robot that has not ended (a mode in the log, never an outcome).
@@ -46,6 +48,18 @@ class EventKind(StrEnum):
     DEADLOCK = "deadlock"
     SAFETY_SLOW = "safety_slow"
     SAFETY_STOP = "safety_stop"
+    #: A wait-for cycle (or a robot without progress) ended: its members move again.
+    DEADLOCK_RESOLVED = "deadlock_resolved"
+    #: A robot with work made no progress for longer than the threshold, and when it did.
+    NO_PROGRESS = "no_progress"
+    PROGRESS_RESUMED = "progress_resumed"
+    #: The order stream: released (a fleet event), given to a robot, picked, dropped.
+    ORDER_RELEASED = "order_released"
+    ORDER_ASSIGNED = "order_assigned"
+    ORDER_PICKED = "order_picked"
+    ORDER_DONE = "order_done"
+    #: The shift (a lifelong episode's time limit) ended with the robot still working.
+    SHIFT_END = "shift_end"
 
 
 #: The safety layer's interventions: a command slowed, or stopped, before it could lead to
@@ -70,7 +84,11 @@ ENDINGS: dict[EventKind, Outcome] = {
     EventKind.COLLISION: Outcome.COLLIDED,
     EventKind.STUCK: Outcome.STUCK,
     EventKind.TIMEOUT: Outcome.TIMEOUT,
+    EventKind.SHIFT_END: Outcome.SHIFT_END,
 }
+
+#: The ``robot`` of an event that belongs to the fleet, not one robot (an order released).
+FLEET_EVENT = ""
 
 #: Kinds a person reading the log should notice (Foxglove shows them as warnings).
 WARNING_EVENTS: frozenset[EventKind] = frozenset(
@@ -82,5 +100,6 @@ WARNING_EVENTS: frozenset[EventKind] = frozenset(
         EventKind.GAVE_UP,
         EventKind.TIMEOUT,
         EventKind.DEADLOCK,
+        EventKind.NO_PROGRESS,
     }
 )

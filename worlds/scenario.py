@@ -146,16 +146,55 @@ class MovingObstacle:
     kind: str = "person"
 
 
+#: What a robot does when it has nothing to do: ``stay`` where it is (an obstacle for the
+#: others), ``leave`` the floor (as robots of a busy fleet head off to park and charge), or
+#: drive to a free ``park`` station (none free: out of the way of stations and lanes).
+OnDone = Literal["stay", "leave", "park"]
+ON_DONE: tuple[str, ...] = ("stay", "leave", "park")
+
+#: How robots of a fleet are coordinated (see planners.coordination): they meet as
+#: obstacles (``none``), the pairwise ``right-of-way`` rule, or ``pibt`` on the roadmap.
+COORDINATORS: tuple[str, ...] = ("none", "right-of-way", "pibt")
+DEFAULT_COORDINATION = "pibt"
+#: How orders go to robots: to the idle robot nearest the pick station by grid distance.
+ASSIGNERS: tuple[str, ...] = ("nearest-idle",)
+
+FleetStart = Literal["park", "spread"]
+
+
+@dataclass(frozen=True)
+class FleetSpec:
+    """Robots the loader generates beside (or instead of) a ``robots:`` list: ``count``
+    robots of one spec, started one per park station (``park``) or on free places spread
+    over the floor with the scenario's seed (``spread``). They have no tasks of their own:
+    orders give them work."""
+
+    count: int
+    spec: str = "diffbot"
+    start: FleetStart = "spread"
+
+
+@dataclass(frozen=True)
+class OrderSpec:
+    """A stream of pick -> drop orders for the whole episode: Poisson arrivals at
+    ``rate_per_hour`` (seeded), or ``count`` orders released at t = 0. ``pick`` and ``drop``
+    name the stations orders draw from; None is every station of that kind."""
+
+    rate_per_hour: float | None = None
+    count: int | None = None
+    pick: tuple[str, ...] | None = None
+    drop: tuple[str, ...] | None = None
+
+
 @dataclass(frozen=True)
 class EpisodeSettings:
     """Simulation timing (physics step, control rate, sim-time limit), and what a robot
-    does when its last task is done: ``stay`` where it is (an obstacle for the others), or
-    ``leave`` the floor, as robots of a busy fleet head off to park and charge."""
+    does when it has nothing to do (see :data:`OnDone`)."""
 
     physics_dt: float = 1.0 / 240.0
     control_rate: float = 20.0
     max_time: float = 120.0
-    on_done: Literal["stay", "leave"] = "stay"
+    on_done: OnDone = "stay"
     #: The safety layer between every local planner and the wheels (off: a planner's raw
     #: behaviour, for studies).
     safety: bool = True
@@ -203,6 +242,17 @@ class Scenario:
     episode: EpisodeSettings = EpisodeSettings()
     planner: PlannerChoice = PlannerChoice()
     source: Path | None = None
+    #: Generated robots (already expanded into ``robots`` once the world is built).
+    fleet: FleetSpec | None = None
+    #: The order stream; None: robots work through their own task queues and end.
+    orders: OrderSpec | None = None
+    assign: str = "nearest-idle"
+    coordination: str = DEFAULT_COORDINATION
+
+    @property
+    def lifelong(self) -> bool:
+        """True when orders give robots their work for the whole episode."""
+        return self.orders is not None
 
     def station(self, name: str) -> Station:
         """The station called ``name`` (KeyError when there is none)."""
