@@ -49,6 +49,8 @@ class RightOfWay:
     _bold_until: np.ndarray | None = None
     #: (N,) True for the robots that ran out of patience at the last call.
     tired: np.ndarray | None = None
+    #: (N,) the nearest robot each waiting robot gave way to at the last call (-1: none).
+    blocker: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         """Start with no robot having waited or been given way."""
@@ -72,6 +74,7 @@ class RightOfWay:
         n = len(xy)
         assert self._waited is not None and self._bold_until is not None
         if n < 2:
+            self.tired, self.blocker = np.zeros(n, dtype=bool), np.full(n, -1)
             return np.zeros(n, dtype=bool)
         diff = xy[None, :, :] - xy[:, None, :]  # [i, j] = j - i
         dist = np.hypot(diff[..., 0], diff[..., 1])
@@ -86,6 +89,7 @@ class RightOfWay:
         close = (gap < horizon) & ahead & higher & active[None, :] & active[:, None]
         np.fill_diagonal(close, False)
         wait = close.any(axis=1) & active & ~bold
+        self.blocker = np.where(wait, np.where(close, gap, np.inf).argmin(axis=1), -1)
         self._waited = np.where(wait, self._waited + dt, 0.0)
         tired = self._waited >= p.patience
         self._bold_until = np.where(tired, t + p.patience, self._bold_until)

@@ -29,6 +29,8 @@ from worlds.world import World
 
 #: How far ahead on the global path (m) the local planner's target sits.
 LOOKAHEAD = 1.0
+#: Sensed points within this (m) of another robot's disc are that robot.
+ROBOT_POINT_MARGIN = 0.1
 #: Sensed points further apart than this along the scan belong to different obstacles.
 CLUSTER_GAP = 0.5
 #: Sensed points this close (m, beyond the robot's radius) to the path ahead block it ...
@@ -59,6 +61,20 @@ class Sensed:
         scan = info["scan"]
         labels = cluster_points(scan.points, scan.beam_index, beams, CLUSTER_GAP)
         return cls(scan.points, labels, bool(info["scan_fresh"]))
+
+    def without(self, discs: np.ndarray, margin: float = ROBOT_POINT_MARGIN) -> Sensed:
+        """The points that are not on any of the discs (x, y, r): robots a coordinator
+        keeps apart are no obstacles to the local planner (the safety layer still sees
+        them)."""
+        if len(self.points) == 0 or len(discs) == 0:
+            return self
+        d = np.hypot(
+            self.points[:, None, 0] - discs[None, :, 0], self.points[:, None, 1] - discs[None, :, 1]
+        )
+        keep = ~(d <= discs[None, :, 2] + margin).any(axis=1)
+        if keep.all():
+            return self
+        return Sensed(self.points[keep], self.clusters[keep], self.fresh)
 
 
 @dataclass
@@ -97,11 +113,26 @@ class RobotPilot:
     _recoveries: int = 0
     _last_replan: float = -math.inf
     _history: deque[tuple[float, float, float]] = field(default_factory=deque)
+    #: The fleet's coordinator routes this robot: it follows the corridors it is cleared
+    #: along (:meth:`follow`) and plans no path of its own.
+    routed: bool = False
+    #: The coordinator keeps the robot waiting where it stands.
+    waiting: bool = False
 
     @property
     def mode(self) -> str:
-        """What the robot is doing, for the log: giving way, or its local planner's mode."""
-        return "yield" if self.holding else self.planner.mode
+        """What the robot is doing, for the log: giving way, waiting for a place, or its
+        local planner's mode."""
+        if self.holding:
+            return "yield"
+        return "wait" if self.waiting else self.planner.mode
+
+    def follow(self, corridor: np.ndarray) -> None:
+        """A new clearance from the coordinator: follow this path (to its end, then stop)."""
+        self.path = corridor
+        self.tracker = PathTracker(corridor, LOOKAHEAD)
+        self.planner.reset(corridor)
+        self.new_path = True
 
     def emit(self, kind: str, t: float, detail: dict[str, float | str] | None = None) -> None:
         """Record an event at the robot's current position."""
@@ -191,6 +222,8 @@ class RobotPilot:
         tick); with ``hold`` the robot gives way: it brakes to a stop and waits (no stall
         counts)."""
         self.position = (pose.x, pose.y)
+        if self.routed:
+            return self._routed_step(t, pose, velocity, sensed)
         if task != self._task:
             first = self._task < 0
             self._task, self._recoveries = task, 0
@@ -219,9 +252,20 @@ class RobotPilot:
             return STOP
         return self._local_step(t, pose, velocity, goal, sensed)
 
+    def _routed_step(self, t: float, pose: Pose2D, velocity: Command, sensed: Sensed) -> Command:
+        """Drive along the corridor the coordinator cleared, to its end; a local planner
+        that gives up starts again (the coordinator, not the robot, finds other ways)."""
+        self.holding = False
+        if self.path is None or not self.planning:
+            return STOP
+        end = (float(self.path[-1][0]), float(self.path[-1][1]))
+        cmd = self._local_step(t, pose, velocity, end, sensed, routed=True)
+        return cmd
+
     def _local_step(
-        self, t: float, pose: Pose2D, velocity: Command, goal: tuple[float, float], sensed: Sensed
-    ) -> Command:
+        self, t: float, pose: Pose2D, velocity: Command, goal: tuple[float, float],
+        sensed: Sensed, routed: bool = False,
+    ) -> Command:  # fmt: skip
         """The local planner's command toward the lookahead point; its events logged."""
         target = goal if self.tracker is None else self.tracker.target((pose.x, pose.y))
         obs = LocalObservation(
@@ -240,6 +284,9 @@ class RobotPilot:
             else:
                 self.events.append(RobotEvent(e.kind, self.robot, e.time, e.position, e.detail))
         if any(e.kind == EventKind.GOAL_REACHED for e in events):
+            return STOP
+        if gave_up and routed:
+            self.planner.reset(self.path)
             return STOP
         if gave_up:
             self._recover(t, pose, goal, "gave_up", sensed.points)

@@ -1,14 +1,15 @@
 """The planner stack as a fleet policy: observations in, one command per robot out.
 
 Each robot has a pilot (its improved-A* route and local planner, see
-:mod:`runner.policy.pilot`); over the fleet, the right-of-way rule says who gives way, and
-pairs of stalled robots next to each other are logged as deadlocks. The stack reads only
-what :class:`runner.env.FleetEnv` observes and reports, plus the world's map.
+:mod:`runner.policy.pilot`); over the fleet, a coordinator (:mod:`planners.coordination`)
+says who waits and, for ``pibt``, which places each robot is cleared through; a wait-for
+graph over both the coordinator's and the safety layer's reasons reports deadlocks. The
+stack reads only what :class:`runner.env.FleetEnv` observes and reports, plus the world's
+map.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -22,18 +23,23 @@ from planners.local_types import Command
 from planners.outcomes import EventKind
 from planners.registry import make_planner
 from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
-from planners.traffic import RightOfWay, TrafficParams
+from planners.coordination import Coordinator, FleetView, make_coordinator
+from planners.coordination.base import NOBODY
+from planners.coordination.waitfor import DeadlockWatch
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
 from runner.env import FleetEnv
 from runner.env.backends import lidar_for
 from runner.policy.pilot import RobotPilot, Sensed
+from worlds.roadmap import PLACE_MARGIN, Roadmap, build_roadmap
 from worlds.scenario import PlannerChoice, Pose2D
+from worlds.world import World
 
 #: Potential-field robots in a fleet brake for things coming at them this fast (m/s).
 FLEET_APPROACH_SPEED = 1.0
-#: Two stalled robots whose surfaces are closer than this (m) are in a deadlock.
-DEADLOCK_GAP = 1.0
+#: A robot the safety layer stopped waits for the nearest robot ahead within this surface
+#: gap (m), for the wait-for graph.
+SAFETY_WAIT_GAP = 1.0
 #: Other robots within this (m, centre to centre) are checked by a robot's safety layer:
 #: beyond the largest stopping reach of two robots (about 2 x 1.9 m for tuggers).
 NEIGHBOUR_RANGE = 5.0
@@ -52,8 +58,10 @@ class StackOptions:
     follow_path: bool = True
     #: Off, robots drive straight at their goals and avoid nothing (tests of collisions).
     planning: bool = True
-    #: Right of way between robots (see planners.traffic); off, robots meet as obstacles.
+    #: Coordination between robots; off, robots meet as obstacles (coordinator ``none``).
     traffic: bool = True
+    #: The coordinator by name (planners.coordination); None keeps the scenario's.
+    coordination: str | None = None
     #: Off, each local planner runs alone: no stall watch or replans, and one that gives up
     #: ends its robot.
     recover: bool = True
@@ -114,14 +122,36 @@ class PlannerStack:
                 for rid, p in self.pilots.items()
             }
         self._last_intervention: dict[str, EventKind | None] = dict.fromkeys(self.ids)
-        #: Wall seconds the safety layers have taken, for the benchmark's breakdown.
+        #: Wall seconds the safety layers and the coordinator have taken, for the
+        #: benchmark's breakdown.
         self.safety_seconds = 0.0
-        self._rule = RightOfWay(TrafficParams(), len(self.ids))
+        self.coordination_seconds = 0.0
         self._radii = np.array([p.spec.radius for p in self.pilots.values()])
         self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
-        self._seen: set[tuple[str, str]] = set()
-        self.deadlocks = 0
-        self._dt = env.dt
+        self._index = {rid: i for i, rid in enumerate(self.ids)}
+        self.coordination = self._coordination_name(sc.coordination)
+        self.roadmap = fleet_roadmap(env.world, self._radii) if self.coordination == "pibt" else None
+        self.coordinator: Coordinator = make_coordinator(
+            self.coordination, env.dt, self.roadmap, coordinator_generator(sc.seed)
+        )
+        routed = self.coordination == "pibt"
+        for p in self.pilots.values():
+            p.routed = routed
+        self.watch = DeadlockWatch(len(self.ids), self.ids)
+        self._stopped: set[str] = set()
+        self._started = False
+
+    @property
+    def deadlocks(self) -> int:
+        """Deadlocks the wait-for graph reported so far."""
+        return self.watch.deadlocks
+
+    def _coordination_name(self, scenario: str) -> str:
+        """The coordinator this fleet runs: the options' or the scenario's; a fleet of one
+        robot needs none (it keeps its own global path)."""
+        if not self.options.traffic or len(self.ids) < 2 or not self.options.planning:
+            return "none"
+        return self.options.coordination or scenario
 
     def _choice(self, scenario: PlannerChoice) -> PlannerChoice:
         """The planners a robot runs: the scenario's, with the options' overrides."""
@@ -170,35 +200,96 @@ class PlannerStack:
             return Decision({})
         t = float(infos[live[0]]["time"])
         poses = {rid: Pose2D(*(float(v) for v in obs[rid]["pose"])) for rid in live}
-        self._find_deadlocks(poses, t)
-        waits = self._waits(obs, poses, t)
+        fleet = infos[live[0]]["fleet"]
+        view = self._view(t, obs, infos, fleet)
+        plan = self._coordinate(view)
         actions: dict[str, Command] = {}
         give_up: list[str] = []
-        tired = self._tired()
-        fleet = infos[live[0]]["fleet"]
+        self._stopped.clear()
         for rid in live:
+            i = self._index[rid]
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
             velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
             goal = (float(o["goal"][0]), float(o["goal"][1]))
             sensed = Sensed.of(info, int(pilot.spec.lidar.beams))
-            if rid in tired:
+            local = sensed.without(self._others(i, fleet)) if pilot.routed else sensed
+            pilot.waiting = bool(plan.waiting[i]) if plan.waiting is not None else False
+            if plan.replan[i]:
                 pilot.find_another_way(t, poses[rid], goal, sensed.points)
-            cmd = pilot.act(
-                t, poses[rid], velocity, goal, int(info["task"]), sensed, waits.get(rid, False)
-            )
+            hold = bool(plan.hold[i])
+            cmd = pilot.act(t, poses[rid], velocity, goal, int(info["task"]), local, hold)
             if rid in self.safety:
                 cmd = self._guard(rid, t, poses[rid], velocity, cmd, sensed.points, fleet)
             actions[rid] = cmd
             if pilot.gave_up:
                 give_up.append(rid)
+        self._watch(t, view, plan.waits_for, fleet)
         return Decision(actions, give_up)
 
-    def _tired(self) -> set[str]:
-        """The robots the right-of-way rule just let go after they ran out of patience."""
-        tired = self._rule.tired
-        if tired is None or not self.options.traffic:
-            return set()
-        return {rid for rid, flag in zip(self.ids, tired, strict=True) if flag}
+    def _view(
+        self, t: float, obs: Mapping[str, dict[str, np.ndarray]], infos: Mapping[str, Any],
+        fleet: np.ndarray,
+    ) -> FleetView:  # fmt: skip
+        """The fleet as the coordinator reads it: the robots observed this tick are the
+        active ones; a robot's goal is NaN when it has no task left."""
+        n = len(self.ids)
+        goals = np.full((n, 2), np.nan)
+        active = np.zeros(n, dtype=bool)
+        busy = np.zeros(n, dtype=bool)
+        speed = fleet[:, 3].copy()
+        for rid, o in obs.items():
+            i = self._index[rid]
+            info = infos[rid]
+            active[i] = True
+            speed[i] = float(o["velocity"][0])
+            if int(info["task"]) < int(info["tasks"]):
+                goals[i] = o["goal"]
+                busy[i] = info.get("work", "task") in ("task", "order")
+        return FleetView(
+            t, fleet[:, :2].copy(), fleet[:, 2].copy(), speed, self._radii, self._accels,
+            active, fleet[:, 5] > 0, goals, busy,
+        )  # fmt: skip
+
+    def _coordinate(self, view: FleetView) -> Any:
+        """The coordinator's decisions this tick; new corridors go to their pilots."""
+        c0 = time.perf_counter()
+        if not self._started:
+            self.coordinator.reset(view)
+            self._started = True
+        plan = self.coordinator.step(view)
+        for i, corridor in plan.corridors.items():
+            self.pilots[self.ids[i]].follow(corridor)
+        self.coordination_seconds += time.perf_counter() - c0
+        return plan
+
+    def _watch(self, t: float, view: FleetView, waits_for: np.ndarray, fleet: np.ndarray) -> None:
+        """The wait-for graph: the coordinator's edges, then the safety layer's for robots
+        it stopped; its reports become events of their robots."""
+        waits = waits_for.copy()
+        reasons = [self.coordination] * len(self.ids)
+        for rid in self._stopped:
+            i = self._index[rid]
+            if waits[i] == NOBODY:
+                waits[i] = self._ahead(i, fleet)
+                reasons[i] = "safety"
+        for e in self.watch.update(t, waits, reasons, view.xy, view.busy & view.active):
+            self.pilots[self.ids[e.robot]].emit(e.kind, t, e.detail)
+
+    def _others(self, i: int, fleet: np.ndarray) -> np.ndarray:
+        """(K, 3) the other robots on the floor within :data:`NEIGHBOUR_RANGE` as discs."""
+        d = np.hypot(fleet[:, 0] - fleet[i, 0], fleet[:, 1] - fleet[i, 1])
+        near = (d <= NEIGHBOUR_RANGE) & (fleet[:, 5] > 0)
+        near[i] = False
+        return fleet[near][:, [0, 1, 4]]
+
+    def _ahead(self, i: int, fleet: np.ndarray) -> int:
+        """The nearest robot in front of robot ``i`` within :data:`SAFETY_WAIT_GAP`."""
+        d = fleet[:, :2] - fleet[i, :2]
+        gap = np.hypot(d[:, 0], d[:, 1]) - fleet[:, 4] - fleet[i, 4]
+        front = d[:, 0] * np.cos(fleet[i, 2]) + d[:, 1] * np.sin(fleet[i, 2]) > 0
+        ok = front & (gap < SAFETY_WAIT_GAP) & (fleet[:, 5] > 0)
+        ok[i] = False
+        return int(np.where(ok, gap, np.inf).argmin()) if ok.any() else NOBODY
 
     def _neighbours(self, rid: str, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The other robots on the floor near ``rid``: still ones as discs (x, y, r), moving
@@ -223,43 +314,22 @@ class PlannerStack:
         verdict = self.safety[rid].check(pose, velocity, cmd, points, discs, planes)
         self.safety_seconds += time.perf_counter() - c0
         last = self._last_intervention[rid]
+        if verdict.kind is EventKind.SAFETY_STOP:
+            self._stopped.add(rid)
         if verdict.kind is not None and verdict.kind != last:
             detail = {"free_m": verdict.free, "asked_v": verdict.asked, "v": verdict.command.v}
             self.pilots[rid].emit(verdict.kind, t, detail)
         self._last_intervention[rid] = verdict.kind
         return verdict.command
 
-    def _waits(
-        self, obs: Mapping[str, dict[str, np.ndarray]], poses: Mapping[str, Pose2D], t: float
-    ) -> dict[str, bool]:
-        """Which observed robots give way this tick (see planners.traffic)."""
-        if not self.options.traffic:
-            return {}
-        n = len(self.ids)
-        xy, yaw, speed = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
-        active = np.zeros(n, dtype=bool)
-        for i, rid in enumerate(self.ids):
-            if rid in poses:
-                p = poses[rid]
-                xy[i], yaw[i], active[i] = (p.x, p.y), p.yaw, True
-                speed[i] = float(obs[rid]["velocity"][0])
-        wait = self._rule.waits(t, self._dt, xy, yaw, self._radii, active, speed, self._accels)
-        return {rid: bool(w) for rid, w in zip(self.ids, wait, strict=True) if rid in poses}
 
-    def _find_deadlocks(self, poses: Mapping[str, Pose2D], t: float) -> None:
-        """Log each new pair of stalled robots next to each other as a deadlock."""
-        for rid, p in poses.items():
-            self.pilots[rid].position = (p.x, p.y)
-        stalled = [rid for rid in self.ids if rid in poses and self.pilots[rid].stalled]
-        for i, a in enumerate(stalled):
-            for b in stalled[i + 1 :]:
-                pa, pb = poses[a], poses[b]
-                gap = math.hypot(pa.x - pb.x, pa.y - pb.y) - (
-                    self.pilots[a].spec.radius + self.pilots[b].spec.radius
-                )
-                pair = (min(a, b), max(a, b))
-                if gap < DEADLOCK_GAP and pair not in self._seen:
-                    self._seen.add(pair)
-                    self.deadlocks += 1
-                    for x, y in ((a, b), (b, a)):
-                        self.pilots[x].emit(EventKind.DEADLOCK, t, {"with": y, "gap_m": gap})
+def coordinator_generator(seed: int) -> np.random.Generator:
+    """The coordinator's own generator (its tie-breaks), apart from every robot's."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1 << 20,)))
+
+
+def fleet_roadmap(world: World, radii: np.ndarray) -> Roadmap:
+    """The roadmap for the fleet's largest robot over the world's map."""
+    r = float(np.max(radii)) if len(radii) else 0.3
+    sc = world.scenario
+    return build_roadmap(world.inflated_grid(r + PLACE_MARGIN), sc.floor.size, sc.stations, r)

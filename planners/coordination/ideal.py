@@ -1,0 +1,71 @@
+"""The roadmap alone: a coordinator's robots hop from place to place in lockstep, with no
+physics, no local planning and no acceleration, each hop taking one place spacing at full
+speed. What this fleet serves is the ideal the continuous fleet is measured against."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.coordination.base import Coordinator, FleetView
+from worlds.roadmap import Roadmap
+
+#: Goals for the robots at a step: (time, positions (N, 2)) -> ((N, 2) goals, NaN for
+#: none; (N,) busy).
+GoalSource = Callable[[float, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class LockstepResult:
+    """Where every robot stood after each step, and the step's length (s)."""
+
+    positions: np.ndarray
+    step_s: float
+    #: The most robots that ever held one place at once (1 when nothing overlapped).
+    most_on_one_place: int
+
+
+def hop_seconds(roadmap: Roadmap, speed: float) -> float:
+    """One hop of the lockstep: the widest place spacing at ``speed`` (m/s)."""
+    spans = [np.diff(roadmap.xs).max(initial=0.0), np.diff(roadmap.ys).max(initial=0.0)]
+    return float(max(spans)) / speed
+
+
+def run_lockstep(
+    roadmap: Roadmap,
+    coordinator: Coordinator,
+    starts: np.ndarray,
+    goals: GoalSource,
+    steps: int,
+    step_s: float,
+    radius: float,
+) -> LockstepResult:
+    """Step the coordinator ``steps`` times; after each step every robot stands on the last
+    place it was cleared to."""
+    n = len(starts)
+    xy = np.asarray(starts, dtype=float).copy()
+    ones = np.ones(n, dtype=bool)
+    radii = np.full(n, radius)
+    trail = np.empty((steps, n, 2))
+    most = 0
+    for k in range(steps):
+        t = k * step_s
+        g, busy = goals(t, xy)
+        view = FleetView(t, xy, np.zeros(n), np.zeros(n), radii, np.ones(n), ones, ones, g, busy)
+        if k == 0:
+            coordinator.reset(view)
+        coordinator.step(view)
+        holds = coordinator.holds  # type: ignore[attr-defined]
+        for i in range(n):
+            target = holds.target(i)
+            if target >= 0:
+                xy[i] = roadmap.centres[target]
+        counts = np.bincount(
+            np.concatenate([np.asarray(h, dtype=np.int64) for h in holds.held] or [np.zeros(0, np.int64)]),
+            minlength=roadmap.size,
+        )
+        most = max(most, int(counts.max(initial=0)))
+        trail[k] = xy
+    return LockstepResult(trail, step_s, most)

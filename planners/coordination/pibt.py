@@ -1,0 +1,279 @@
+"""``pibt``: Priority Inheritance with Backtracking on the roadmap, executed with held places.
+
+Okumura et al. (IJCAI 2019, AIJ 2022) decide one step for every robot at once: in priority
+order each robot takes the best free place next to it (nearest its goal on the roadmap, then
+the next place of its improved-A* route, then straight on); a robot on the place it wants
+inherits the priority and must move first, or the first robot tries its next choice.
+Priorities grow while a robot has not reached its goal, so every robot gets there on a
+roadmap whose lanes all lie on cycles.
+
+Robots drive continuously, so a step is taken only by the robots that are *ready*: within
+their braking distance of the last place they are cleared to. The rest hold their places and
+cannot be pushed. A robot is cleared into a place only once that place is free (see
+:mod:`planners.coordination.holds`), and a push never closes a cycle (no rotations), so no
+robot waits for one that waits for it: execution cannot deadlock. Dead ends (places beyond a
+lane on no cycle, where PIBT's guarantee fails) are entered by one robot at a time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.coordination.base import CoordinationStep, FleetView
+from planners.coordination.holds import FREE, Holds
+from planners.registry import make_planner
+from worlds.roadmap import Roadmap, dead_ends
+
+#: Sorts after every reachable distance.
+_FAR = 1 << 30
+
+
+@dataclass(frozen=True)
+class PibtParams:
+    """When a robot asks for its next place and when it lets a place behind it go."""
+
+    #: A robot is ready for its next place within its braking distance plus this (m) of
+    #: the last place it is cleared to.
+    ready_margin: float = 0.3
+    #: A place behind a robot is freed once a robot entering it would keep this surface
+    #: gap (m) to it.
+    release_gap: float = 0.1
+    #: The global planner that gives each robot its preferred route over places.
+    route_planner: str = "astar-improved"
+
+    def __post_init__(self) -> None:
+        """Refuse values that make no rule, naming the field."""
+        for name in ("ready_margin", "release_gap"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
+
+
+class PibtCoordinator:
+    """PIBT over the roadmap for one episode's robots."""
+
+    name = "pibt"
+
+    def __init__(
+        self, roadmap: Roadmap, rng: np.random.Generator, params: PibtParams | None = None
+    ) -> None:
+        """The roadmap robots move on; ``rng`` breaks ties between equal priorities."""
+        self.roadmap = roadmap
+        self.params = params or PibtParams()
+        self.rng = rng
+        self.zone = dead_ends(roadmap.neighbours)
+        self._planner = make_planner(self.params.route_planner, connectivity=4)
+        self._lattice = roadmap.lattice_grid()
+        self._goal_cache: dict[tuple[float, float], int] = {}
+
+    # ----------------------------------------------------------------- episode
+    def reset(self, view: FleetView) -> None:
+        """Each robot on the floor holds the free place nearest it."""
+        n = view.count
+        self.holds = Holds(self.roadmap, n)
+        self.tie = self.rng.random(n)
+        self.goal_place = np.full(n, -1, dtype=np.int64)
+        self.since = np.zeros(n)
+        self.heading = np.full(n, -1, dtype=np.int64)
+        self.routes: list[dict[int, int]] = [{} for _ in range(n)]
+        on = np.nonzero(view.on_floor)[0]
+        for i, place in zip(on, self.roadmap.nearest_free(view.xy[on]), strict=True):
+            if place >= 0:
+                self.holds.grant(int(i), int(place))
+        self._given = np.full(n, -1, dtype=np.int64)
+        self._clear = view.radius + float(view.radius.max(initial=0.0)) + self.params.release_gap
+
+    # ----------------------------------------------------------------- one tick
+    def step(self, view: FleetView) -> CoordinationStep:
+        """Release places behind, let the ready robots take one PIBT step, clear them."""
+        n, holds = view.count, self.holds
+        for i in range(n):
+            if not view.on_floor[i]:
+                holds.release_all(i)
+            elif holds.held[i]:
+                holds.release_behind(i, view.xy[i], float(self._clear[i]))
+        self._update_goals(view)
+        target = np.array([holds.target(i) for i in range(n)], dtype=np.int64)
+        ready = self._ready(view, target)
+        self._plan(view, target, ready)
+        return self._execute(view, target, ready)
+
+    def _update_goals(self, view: FleetView) -> None:
+        """Each robot's goal place; a new goal restarts its priority and its route."""
+        for i in range(view.count):
+            g = view.goals[i]
+            place = self._goal_for(g) if np.all(np.isfinite(g)) else -1
+            if place != self.goal_place[i]:
+                self.goal_place[i] = place
+                self.since[i] = view.time
+                self.routes[i] = {}
+
+    def _goal_for(self, xy: np.ndarray) -> int:
+        """The place nearest a goal point (cached: goals are mostly stations)."""
+        key = (round(float(xy[0]), 3), round(float(xy[1]), 3))
+        got = self._goal_cache.get(key)
+        if got is None:
+            got = self.roadmap.nearest(xy)
+            self._goal_cache[key] = got
+        return got
+
+    def _ready(self, view: FleetView, target: np.ndarray) -> np.ndarray:
+        """(N,) robots within braking distance plus the margin of their target."""
+        c = self.roadmap.centres[np.maximum(target, 0)]
+        d = np.hypot(view.xy[:, 0] - c[:, 0], view.xy[:, 1] - c[:, 1])
+        brake = view.speed**2 / (2.0 * np.maximum(view.accel, 1e-9))
+        return view.active & view.on_floor & (target >= 0) & (d <= brake + self.params.ready_margin)
+
+    # ----------------------------------------------------------------- PIBT
+    def _plan(self, view: FleetView, target: np.ndarray, ready: np.ndarray) -> None:
+        """One PIBT step for the ready robots; the others stay where they are cleared to."""
+        n = view.count
+        self._target = target
+        self._next = np.full(n, -1, dtype=np.int64)
+        self._want = np.full(n, -1, dtype=np.int64)
+        self._reserved = np.full(self.roadmap.size, FREE, dtype=np.int64)
+        self._on_stack = np.zeros(self.roadmap.size, dtype=bool)
+        for i in np.nonzero((target >= 0) & ~ready)[0]:
+            self._next[i] = target[i]
+            self._reserved[target[i]] = i
+        self._zone_owner = self._zone_owners()
+        moving = ready & (self.goal_place >= 0) & (self.goal_place != target)
+        priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
+        for a in sorted(np.nonzero(moving)[0], key=lambda i: -priority[i]):
+            if self._next[a] < 0:
+                self._pibt(int(a))
+        for a in np.nonzero(ready & (self._next < 0))[0]:
+            self._next[a] = target[a]
+            self._reserved[target[a]] = a
+
+    def _zone_owners(self) -> dict[int, int]:
+        """The robot in each dead end that has one (-2: more than one)."""
+        owners: dict[int, int] = {}
+        for i, h in enumerate(self.holds.held):
+            for p in h:
+                z = int(self.zone[p])
+                if z >= 0:
+                    owners[z] = i if owners.get(z, i) == i else -2
+        return owners
+
+    def _pibt(self, a: int) -> bool:
+        """Give robot ``a`` its next place, pushing the robot on it first (priority
+        inheritance); False when every choice failed and ``a`` stays."""
+        u = int(self._target[a])
+        self._on_stack[u] = True
+        try:
+            for v in self._candidates(a, u):
+                if self._reserved[v] != FREE or (v != u and self._on_stack[v]):
+                    continue
+                h = int(self.holds.holder[v])
+                if v != u and h not in (FREE, a) and self._target[h] != v:
+                    continue  # a place behind a moving robot
+                if not self._zone_allows(a, u, v):
+                    continue
+                self._reserved[v] = a
+                self._next[a] = v
+                if v != u and h not in (FREE, a) and self._next[h] < 0 and not self._pibt(h):
+                    continue
+                self._claim_zone(a, v)
+                return True
+            self._next[a] = u
+            self._reserved[u] = a
+            return False
+        finally:
+            self._on_stack[u] = False
+
+    def _candidates(self, a: int, u: int) -> list[int]:
+        """The places ``a`` may take next, best first: nearest its goal, free ones first,
+        the next place of its route, straight on, then staying."""
+        nb = self.roadmap.neighbours[u]
+        goal = int(self.goal_place[a])
+        dist = self.roadmap.distances(goal) if goal >= 0 else None
+        route_next = self._route(a, u, goal).get(u, -1) if goal >= 0 else -1
+        straight = int(nb[self.heading[a]]) if self.heading[a] >= 0 else -1
+        options = [int(v) for v in nb if v >= 0] + [u]
+
+        def key(v: int) -> tuple[int, int, int, int, int]:
+            d = int(dist[v]) if dist is not None and dist[v] >= 0 else _FAR
+            if dist is None:
+                d = 0 if v == u else 1
+            taken = int(self.holds.holder[v] not in (FREE, a))
+            return (d, taken, int(v != route_next), int(v != straight), int(v == u))
+
+        ranked = sorted(options, key=key)
+        self._want[a] = next((v for v in ranked if v != u), -1)
+        return ranked
+
+    def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
+        """Robot ``a``'s improved-A* route over the roadmap as place -> next place,
+        planned again when ``a`` stands off it."""
+        route = self.routes[a]
+        if u in route or u == goal:
+            return route
+        cu, cg = self.roadmap.cells[u], self.roadmap.cells[goal]
+        result = self._planner.plan(self._lattice, (int(cu[0]), int(cu[1])), (int(cg[0]), int(cg[1])))
+        route = {}
+        if result.ok:
+            places = [self.roadmap.place_at((int(c[0]), int(c[1]))) for c in result.cells]
+            route = {p: q for p, q in zip(places, places[1:], strict=False)}
+        self.routes[a] = route
+        return route
+
+    def _zone_allows(self, a: int, u: int, v: int) -> bool:
+        """A dead end takes one robot at a time (``a`` may move within its own)."""
+        z = int(self.zone[v])
+        if z < 0 or z == int(self.zone[u]):
+            return True
+        return self._zone_owner.get(z, a) == a
+
+    def _claim_zone(self, a: int, v: int) -> None:
+        """Robot ``a`` is going into ``v``'s dead end: nobody else may this tick."""
+        z = int(self.zone[v])
+        if z >= 0:
+            self._zone_owner[z] = a
+
+    # ----------------------------------------------------------------- execution
+    def _execute(self, view: FleetView, target: np.ndarray, ready: np.ndarray) -> CoordinationStep:
+        """Clear each ready robot into its next place once that is free; say whom the
+        others wait for; hand out corridors that changed."""
+        n, holds = view.count, self.holds
+        step = CoordinationStep.free(n)
+        step.routed = True
+        waiting = np.zeros(n, dtype=bool)
+        for a in np.nonzero(ready)[0]:
+            v, u = int(self._next[a]), int(target[a])
+            if v != u and holds.holder[v] in (FREE, a):
+                if holds.holder[v] == FREE:
+                    holds.grant(int(a), v)
+                else:
+                    holds.turn_back(int(a), v)
+                self.heading[a] = int(np.nonzero(self.roadmap.neighbours[u] == v)[0][0])
+                continue
+            at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
+            if at_goal:
+                continue
+            waiting[a] = True
+            want = v if v != u else int(self._want[a])
+            if want >= 0:
+                h = int(holds.holder[want])
+                step.waits_for[a] = h if h not in (FREE, a) else int(self._reserved[want])
+        step.waiting = waiting
+        step.corridors = self._corridors(view)
+        return step
+
+    def _corridors(self, view: FleetView) -> dict[int, np.ndarray]:
+        """A corridor for each robot whose clearance changed since the last one given."""
+        out: dict[int, np.ndarray] = {}
+        rev = self.holds.revision
+        for i in np.nonzero(rev != self._given)[0]:
+            if not self.holds.held[i]:
+                continue
+            t = self.holds.target(int(i))
+            g = view.goals[i]
+            off = t == self.goal_place[i] and np.all(np.isfinite(g))
+            off = off and float(np.hypot(*(self.roadmap.centres[t] - g))) > 1e-6
+            out[i] = self.holds.corridor(int(i), view.xy[i], g if off else None)
+            self._given[i] = rev[i]
+        return out
