@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from planners.local_registry import local_planner_names
@@ -29,9 +30,10 @@ def resolve(name_or_path: str | Path) -> Path:
     return shipped if shipped.exists() else p
 
 
-def load(name_or_path: str | Path) -> World:
-    """Load, validate and build a scenario (a file path or a shipped name)."""
-    return load_world(resolve(name_or_path), catalog())
+def load(name_or_path: str | Path, overrides: Mapping[str, object] | None = None) -> World:
+    """Load, validate and build a scenario (a file path or a shipped name), with keys set by
+    dotted path first (``{"fleet.count": 120}``, as ``--set`` does)."""
+    return load_world(resolve(name_or_path), catalog(), overrides)
 
 
 def shipped_scenarios() -> list[Path]:

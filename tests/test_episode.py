@@ -299,9 +299,12 @@ def test_the_fifty_robot_warehouse_runs_to_the_end_without_collision(seed):
     assert result.fleet.deadlocks == 0
 
 
-#: warehouse_small's whole run is the shared ``small_run``; warehouse_large is slow.
+#: warehouse_small's whole run is the shared ``small_run``; warehouse_large is slow, and
+#: warehouse_shift's robots work orders for a whole shift.
 QUICK = sorted(
-    p.stem for p in shipped_scenarios() if p.stem not in ("warehouse_large", "warehouse_small")
+    p.stem
+    for p in shipped_scenarios()
+    if p.stem not in ("warehouse_large", "warehouse_small", "warehouse_shift")
 )
 
 

@@ -38,6 +38,13 @@ POSITIVE = {
     "thickness", "aisle", "cross_aisle", "blocks", "rows_per_block", "shelves_per_row",
     "physics_dt", "control_rate", "max_time",
 }  # fmt: skip
+#: Station counts that other keys need (orders draw from pick and drop stations, on_done:
+#: park drives to park stations): none of them is one problem at the key that needs them.
+NEEDED: dict[KeyPath, KeyPath] = {
+    ("warehouse", "stations", "pick"): ("orders",),
+    ("warehouse", "stations", "drop"): ("orders",),
+    ("warehouse", "stations", "park"): ("episode", "on_done"),
+}
 #: A scenario with every key that has a number, shipped or not.
 EVERY_KEY = """\
 name: every_key
@@ -168,7 +175,9 @@ def test_extreme_values_are_refused_at_their_key(name):
             assert_one_problem_at(problems(name, path, value), path, value)
         for value in SOMETIMES:
             fields = problems(name, path, value)
-            if fields.problems or needs_positive(path):
+            if value == 0 and path in NEEDED and fields.problems:
+                assert [p.path[: len(NEEDED[path])] for p in fields.problems] == [NEEDED[path]]
+            elif fields.problems or needs_positive(path):
                 assert_one_problem_at(fields, path, value)
 
 

@@ -34,9 +34,9 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "worlds" / "scenarios"
 FILES = sorted(SCENARIOS.glob("*.yaml"))
 TOP_KEYS = {
     "name", "seed", "floor", "warehouse", "obstacles", "stations",
-    "robots", "moving", "episode", "planner",
+    "robots", "fleet", "orders", "assign", "coordination", "moving", "episode", "planner",
 }  # fmt: skip
-REQUIRED = {"name", "seed", "floor", "robots"}
+REQUIRED = {"name", "seed", "floor"}
 ROBOT_KEYS = {"id", "spec", "start", "goal", "tasks", "planner"}
 
 
@@ -100,11 +100,12 @@ def test_file_is_well_formed(path: Path) -> None:
     assert isinstance(data["seed"], int) and data["seed"] >= 0
     w, h = data["floor"]["size"]
     assert w > 0 and h > 0 and data["floor"]["resolution"] > 0
-    ids = [r["id"] for r in data["robots"]]
-    assert ids and len(ids) == len(set(ids))
+    assert "robots" in data or "fleet" in data
+    ids = [r["id"] for r in data.get("robots", [])]
+    assert len(ids) == len(set(ids))
     names = [o["name"] for o in data.get("obstacles", [])]
     assert len(names) == len(set(names))
-    for r in data["robots"]:
+    for r in data.get("robots", []):
         assert set(r) <= ROBOT_KEYS and r["spec"] in SPECS
         assert ("goal" in r) != ("tasks" in r)
         x, y = r["start"][:2]

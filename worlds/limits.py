@@ -68,6 +68,17 @@ MAX_ROBOTS = 2_000
 MIN_MOVER_SPEED = 0.01
 #: Fastest moving obstacle (m/s): forklifts drive under 6 m/s and people run under 10 m/s.
 MAX_MOVER_SPEED = 20.0
+
+# ---------------------------------------------------------------------------- the orders
+#: Slowest order stream (orders per hour): one in a hundred hours; slower is no stream at
+#: all in an episode of at most a day, and the mean gap 3600 / rate stays finite.
+MIN_ORDER_RATE_PER_H = 0.01
+#: Fastest order stream (orders per hour): about 28 a second, past what a fleet of
+#: :data:`MAX_ROBOTS` serves; more is a typo.
+MAX_ORDER_RATE_PER_H = 100_000.0
+#: Most orders released at once (``orders.count``): each is a few numbers, and a fleet of
+#: :data:`MAX_ROBOTS` takes hours to serve this many.
+MAX_ORDERS = 100_000
 #: Widest robot disc (m): the largest spec is 0.55 m; 50 m is bigger than any vehicle.
 MAX_ROBOT_RADIUS_M = 50.0
 #: Fastest robot spec (m/s): warehouse robots drive under 3 m/s; more is a typo in a spec.

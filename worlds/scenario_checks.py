@@ -8,15 +8,18 @@ robot's radius, mesh files that cannot be used.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
 from worlds.limits import MAX_HEIGHT_M, floor_span
+from worlds.overrides import apply_overrides
 from worlds.scenario import MeshShape, RobotFootprint, Scenario
 from worlds.scenario_fields import Fields, ScenarioError
-from worlds.scenario_file import Catalog, parse_scenario
+from worlds.scenario_file import Catalog, parse_document, read_document
+from worlds.scenario_generated import FleetError
 from worlds.shapes import MeshError, load_mesh_file
 from worlds.world import World, build_world
 from worlds.yaml_lines import KeyPath
@@ -25,10 +28,16 @@ from worlds.yaml_lines import KeyPath
 _EDGE_TOLERANCE = 1e-6
 
 
-def load_world(path: str | Path, catalog: Catalog) -> World:
-    """Load, validate and build a scenario; raise one ScenarioError with every problem."""
-    scenario, fields = parse_scenario(Path(path), catalog)
-    return checked_world(fields, scenario, catalog)
+def load_world(
+    path: str | Path, catalog: Catalog, overrides: Mapping[str, object] | None = None
+) -> World:
+    """Load, validate and build a scenario; raise one ScenarioError with every problem.
+
+    ``overrides`` sets keys by dotted path before validation (see :mod:`worlds.overrides`).
+    """
+    label, doc = read_document(Path(path))
+    fields = Fields(label, apply_overrides(doc, overrides or {}), Path(path).parent)
+    return checked_world(fields, parse_document(fields, catalog, Path(path)), catalog)
 
 
 def checked_world(fields: Fields, scenario: Scenario | None, catalog: Catalog) -> World:
@@ -39,7 +48,11 @@ def checked_world(fields: Fields, scenario: Scenario | None, catalog: Catalog) -
     _check_meshes(fields, scenario, paths)
     if fields.problems:
         raise ScenarioError(fields.problems)
-    world = build_world(scenario)
+    try:
+        world = build_world(scenario, catalog.footprints)
+    except FleetError as exc:
+        fields.add(("fleet",), str(exc))
+        raise ScenarioError(fields.problems) from None
     check_world(fields, world, catalog, paths)
     if fields.problems:
         raise ScenarioError(fields.problems)
@@ -135,23 +148,29 @@ def check_world(fields: Fields, world: World, catalog: Catalog, paths: dict[str,
     reach = _Reach(world)
     placed: list[tuple[str, tuple[float, float], float]] = []
     station_names = {s.name for s in sc.stations}
+    listed = _listed_robots(fields)
+    regions: dict[str, tuple[float, int]] = {}
     for i, robot in enumerate(sc.robots):
         fp: RobotFootprint = catalog.footprints[robot.spec]
         path: KeyPath = ("robots", i)
+        start_path: KeyPath = (*path, "start") if i < listed else ("fleet", "start")
+        lead = "" if i < listed else f"generated robot {robot.id!r}: "
         start = (robot.start.x, robot.start.y)
-        start_ok = _check_place(fields, world, (*path, "start"), start, fp, "start")
+        start_ok = _check_place(fields, world, start_path, start, fp, "start", lead)
         for other_id, other_xy, other_r in placed:
             gap = math.dist(start, other_xy) - fp.radius - other_r
             if gap < 0:
-                fields.add((*path, "start"), f"overlaps robot {other_id!r} by {-gap:.2f} m")
+                fields.add(start_path, f"{lead}overlaps robot {other_id!r} by {-gap:.2f} m")
         placed.append((robot.id, start, fp.radius))
         start_region = reach.label(fp.radius, start) if start_ok else 0
         if start_ok and start_region == 0:
             fields.add(
-                (*path, "start"),
-                f"on the planning grid inflated by {fp.radius:g} m the start cell is blocked "
-                "(move it a cell further from obstacles)",
+                start_path,
+                f"{lead}on the planning grid inflated by {fp.radius:g} m the start cell is "
+                "blocked (move it a cell further from obstacles)",
             )
+        if start_region:
+            regions[robot.id] = (fp.radius, start_region)
         key = "goal" if len(robot.tasks) == 1 and _has_goal(fields, i) else "tasks"
         for k, task in enumerate(robot.tasks):
             tpath: KeyPath = (*path, "goal") if key == "goal" else (*path, "tasks", k)
@@ -170,11 +189,49 @@ def check_world(fields: Fields, world: World, catalog: Catalog, paths: dict[str,
                     f"unreachable from the start on the grid inflated by {fp.radius:g} m",
                 )
 
+    _check_order_stations(fields, world, reach, regions)
+
+
+def _listed_robots(fields: Fields) -> int:
+    """How many robots the document lists; the world's robots after them are generated."""
+    doc = fields.doc.value
+    robots = doc.get("robots") if isinstance(doc, dict) else None
+    return len(robots) if isinstance(robots, list) else 0
+
 
 def _has_goal(fields: Fields, index: int) -> bool:
     doc = fields.doc.value
     robots = doc.get("robots") if isinstance(doc, dict) else None
-    return isinstance(robots, list) and isinstance(robots[index], dict) and "goal" in robots[index]
+    return (
+        isinstance(robots, list)
+        and index < len(robots)
+        and isinstance(robots[index], dict)
+        and "goal" in robots[index]
+    )
+
+
+def _check_order_stations(
+    fields: Fields, world: World, reach: _Reach, regions: dict[str, tuple[float, int]]
+) -> None:
+    """Every station orders draw from must be reachable from every robot's start, as any
+    robot may be given any order; one problem per station, naming the first robot."""
+    sc = world.scenario
+    if sc.orders is None:
+        return
+    for kind, names in (("pick", sc.orders.pick), ("drop", sc.orders.drop)):
+        chosen = names if names is not None else [s.name for s in sc.stations if s.kind == kind]
+        path: KeyPath = ("orders", kind) if names is not None else ("orders",)
+        for name in chosen:
+            xy = sc.station(name).position
+            labels = {r: reach.label(r, xy) for r in {radius for radius, _ in regions.values()}}
+            away = [rid for rid, (radius, region) in regions.items() if labels[radius] != region]
+            if away:
+                more = f" and {len(away) - 1} more" if len(away) > 1 else ""
+                fields.add(
+                    path,
+                    f"{kind} station {name!r} is unreachable from the start of robot "
+                    f"{away[0]!r}{more} on the planning grid",
+                )
 
 
 def _check_place(
@@ -184,19 +241,21 @@ def _check_place(
     xy: tuple[float, float],
     fp: RobotFootprint,
     what: str,
+    lead: str = "",
 ) -> bool:
-    """A robot disc at ``xy`` must lie on the floor and touch no static obstacle."""
+    """A robot disc at ``xy`` must lie on the floor and touch no static obstacle; ``lead``
+    starts each message (it names a generated robot)."""
     sc = world.scenario
     if not _inside_floor(sc, xy, fp.radius):
         fields.add(
             path,
-            f"{what} ({xy[0]:g}, {xy[1]:g}) puts the {fp.radius:g} m robot off the floor "
+            f"{lead}{what} ({xy[0]:g}, {xy[1]:g}) puts the {fp.radius:g} m robot off the floor "
             f"{sc.floor.size[0]:g} x {sc.floor.size[1]:g} m",
         )
         return False
     hits = world.collision.static_hits(fp.radius, fp.height, xy)
     if hits:
         names = ", ".join(repr(h) for h in hits[:3]) + (" ..." if len(hits) > 3 else "")
-        fields.add(path, f"inside obstacle {names}")
+        fields.add(path, f"{lead}inside obstacle {names}")
         return False
     return True

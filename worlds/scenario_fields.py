@@ -37,8 +37,13 @@ class Problem:
     line: int
     path: KeyPath
     message: str
+    #: Where the value came from when not the file: ``--set KEY`` (with the key path inside
+    #: it, when deeper), which the message names instead of the line.
+    origin: str = ""
 
     def __str__(self) -> str:
+        if self.origin:
+            return f"{self.file} {self.origin}: {self.message}"
         return f"{self.file}:{self.line} {format_path(self.path)}: {self.message}"
 
 
@@ -102,8 +107,15 @@ class Fields:
     problems: list[Problem] = field(default_factory=list)
 
     def add(self, path: KeyPath, message: str) -> None:
-        """Record a problem at ``path`` (its line comes from the document)."""
-        self.problems.append(Problem(self.file, self.doc.line(path), path, message))
+        """Record a problem at ``path`` (its line comes from the document, or the
+        ``--set`` flag that gave the value)."""
+        origin = ""
+        overridden = self.doc.override_of(path)
+        if overridden is not None:
+            at, key = overridden
+            inner = "" if at == path else f" ({format_path(path)})"
+            origin = f"--set {key}{inner}"
+        self.problems.append(Problem(self.file, self.doc.line(path), path, message, origin))
 
     def mapping(
         self,

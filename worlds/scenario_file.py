@@ -2,9 +2,10 @@
 
 Parsing checks keys, types and ranges section by section: the floor and what stands on it
 in :mod:`worlds.scenario_layout`, the fleet and the episode in :mod:`worlds.scenario_fleet`,
-both with the readers of :mod:`worlds.scenario_fields`. :mod:`worlds.scenario_checks` then
-checks the geometry (robots in obstacles, reachability) on the built world. Either stage's
-problems come back together as one ScenarioError.
+generated robots and orders in :mod:`worlds.scenario_orders`, all with the readers of
+:mod:`worlds.scenario_fields`. :mod:`worlds.scenario_checks` then checks the geometry
+(robots in obstacles, reachability) on the built world. Either stage's problems come back
+together as one ScenarioError.
 """
 
 from __future__ import annotations
@@ -18,6 +19,13 @@ from worlds.scenario import RobotFootprint, Scenario
 from worlds.scenario_fields import Fields, Problem, ScenarioError
 from worlds.scenario_fleet import parse_episode, parse_moving, parse_planner, parse_robots
 from worlds.scenario_layout import parse_floor, parse_layout
+from worlds.scenario_orders import (
+    check_lifelong,
+    parse_assign,
+    parse_coordination,
+    parse_fleet,
+    parse_orders,
+)
 from worlds.scenario_shapes import SHAPE_KEYS
 from worlds.yaml_lines import YamlDocument, YamlSyntaxError, parse_yaml
 
@@ -36,7 +44,7 @@ __all__ = [
 
 TOP_KEYS = (
     "name", "seed", "floor", "warehouse", "grid_map", "obstacles", "stations", "robots",
-    "moving", "episode", "planner",
+    "fleet", "orders", "assign", "coordination", "moving", "episode", "planner",
 )  # fmt: skip
 
 
@@ -86,18 +94,29 @@ def parse_scenario(path: Path, catalog: Catalog) -> tuple[Scenario | None, Field
 
 def parse_document(f: Fields, catalog: Catalog, source: Path | None = None) -> Scenario | None:
     """The model of the parsed document in ``f``, or None with its problems added to ``f``."""
-    top = f.mapping((), f.doc.value, TOP_KEYS, ("name", "seed", "floor", "robots"))
+    top = f.mapping((), f.doc.value, TOP_KEYS, ("name", "seed", "floor"))
     if top is None:
         return None
+    if "robots" not in top and "fleet" not in top:
+        f.add((), "missing required key 'robots' (or 'fleet', for generated robots)")
     name = f.text(("name",), top.get("name")) if "name" in top else None
     seed = f.integer(("seed",), top.get("seed"), 0, MAX_SEED) if "seed" in top else None
     floor = parse_floor(f, top)
+    before = len(f.problems)
     obstacles, stations = parse_layout(f, top, floor, seed or 0)
+    layout = stations if floor is not None and len(f.problems) == before else None
     planner = parse_planner(f, top, catalog)
     robots = parse_robots(f, top, catalog)
+    fleet = parse_fleet(f, top, catalog)
+    orders = parse_orders(f, top, layout)
+    assign = parse_assign(f, top)
+    coordination = parse_coordination(f, top)
     moving = parse_moving(f, top, floor)
     episode = parse_episode(f, top)
+    check_lifelong(f, top, layout, fleet, episode)
     if f.problems or name is None or seed is None or floor is None:
+        return None
+    if assign is None or coordination is None:
         return None
     return Scenario(
         name=name,
@@ -110,4 +129,8 @@ def parse_document(f: Fields, catalog: Catalog, source: Path | None = None) -> S
         episode=episode,
         planner=planner,
         source=source,
+        fleet=fleet,
+        orders=orders,
+        assign=assign,
+        coordination=coordination,
     )

@@ -22,13 +22,21 @@ from worlds.limits import (
     MIN_PHYSICS_DT_S,
     floor_span,
 )
-from worlds.scenario import EpisodeSettings, Floor, MovingObstacle, PlannerChoice, RobotConfig
+from worlds.scenario import (
+    ON_DONE,
+    EpisodeSettings,
+    Floor,
+    MovingObstacle,
+    PlannerChoice,
+    RobotConfig,
+)
 from worlds.scenario_fields import Fields, parse_entries, unique_names
 from worlds.scenario_shapes import parse_point, parse_pose, parse_shape
 from worlds.yaml_lines import KeyPath
 
 if TYPE_CHECKING:
     from worlds.scenario_file import Catalog
+
 
 def parse_planner(f: Fields, top: Mapping[str, object], catalog: Catalog) -> PlannerChoice:
     """The fleet-wide ``planner:`` section; the default planners when absent or wrong."""
@@ -171,7 +179,7 @@ def _episode(f: Fields, value: object) -> EpisodeSettings | None:
         MAX_CONTROL_RATE_HZ,
     )
     tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), MIN_EPISODE_S, MAX_EPISODE_S)
-    on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ("stay", "leave"))
+    on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ON_DONE)
     safety = f.boolean((*p, "safety"), m.get("safety", d.safety))
     if dt is None or rate is None or tmax is None or on_done is None or safety is None:
         return None

@@ -7,13 +7,15 @@ grid of ``spec.blocks = (columns, rows)``, ``cross_aisle`` apart. Each block hol
 
 Stations: pick stations face shelf units from an aisle, drawn with the seeded generator among
 every slot with room; drop stations line the south side between the wall and the shelves;
-charge then park stations line the north side. Every station keeps
-:data:`STATION_CLEARANCE` from every obstacle and :data:`STATION_SPACING` from every other
-station, so a robot standing at one touches nothing.
+charge then park stations line the north side. A side whose stations do not fit one line,
+:data:`STATION_SPACING` apart, takes them in several lines :data:`STATION_ROW_PITCH` apart.
+Every station keeps :data:`STATION_CLEARANCE` from every obstacle and
+:data:`STATION_SPACING` from every other station, so a robot standing at one touches nothing.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import cast
 
@@ -36,6 +38,8 @@ STATION_CLEARANCE = 0.6
 STATION_SPACING = 1.2
 #: Added to half a shelf depth to place a pick station off the shelf face (metres).
 PICK_GAP = 0.3
+#: Between lines of stations along one side (metres): a lane between robots standing at both.
+STATION_ROW_PITCH = 2 * STATION_SPACING
 
 
 @dataclass(frozen=True)
@@ -193,29 +197,39 @@ def _spread(lo: float, hi: float, count: int) -> list[float]:
 
 
 def _band_stations(
-    kinds: list[str], y: float, x_lo: float, x_hi: float, side: str
+    kinds: list[str], band: tuple[float, float], x_lo: float, x_hi: float, side: str
 ) -> list[tuple[str, float, float]]:
-    """Stations of the given kinds in order, spread along one side at height ``y``."""
+    """Stations of the given kinds in order along one side, in the free band ``(y_lo, y_hi)``
+    between the wall and the shelves: one line along its middle when they fit it, else the
+    fewest lines that do, :data:`STATION_ROW_PITCH` apart, west to east line by line."""
     if not kinds:
         return []
+    lo, hi = band
+    if hi - lo < 2 * STATION_CLEARANCE:
+        raise ValueError(
+            f"no room for {len(kinds)} station(s) on the {side} side: the band between the wall "
+            f"and the shelves is {hi - lo:.2f} m, at least {2 * STATION_CLEARANCE:g} m is needed"
+        )
     xs = _spread(x_lo, x_hi, len(kinds))
-    if len(xs) > 1 and xs[1] - xs[0] < STATION_SPACING:
+    if len(xs) == 1 or xs[1] - xs[0] >= STATION_SPACING:
+        return [(k, x, (lo + hi) / 2) for k, x in zip(kinds, xs, strict=True)]
+    per_line = max(1, math.floor((x_hi - x_lo) / STATION_SPACING))
+    lines = math.ceil(len(kinds) / per_line)
+    room = 1 + math.floor((hi - lo - 2 * STATION_CLEARANCE) / STATION_ROW_PITCH + 1e-9)
+    if lines > room:
         raise ValueError(
-            f"{len(kinds)} stations along the {side} side are closer than "
-            f"{STATION_SPACING:g} m to each other"
+            f"{len(kinds)} stations along the {side} side would stand closer than "
+            f"{STATION_SPACING:g} m to each other: its {hi - lo:.2f} m band holds {room} "
+            f"line(s) of at most {per_line} ({STATION_ROW_PITCH:g} m apart), {room * per_line} "
+            "in all"
         )
-    return [(k, x, y) for k, x in zip(kinds, xs, strict=True)]
-
-
-def _side_y(gap_lo: float, gap_hi: float, side: str, count: int) -> float:
-    """The middle of a free band, checked wide enough for stations with their clearance."""
-    if count and gap_hi - gap_lo < 2 * STATION_CLEARANCE:
-        raise ValueError(
-            f"no room for {count} station(s) on the {side} side: the band between the wall "
-            f"and the shelves is {gap_hi - gap_lo:.2f} m, at least "
-            f"{2 * STATION_CLEARANCE:g} m is needed"
-        )
-    return (gap_lo + gap_hi) / 2
+    size = math.ceil(len(kinds) / lines)
+    out: list[tuple[str, float, float]] = []
+    for line in range(lines):
+        part = kinds[line * size : (line + 1) * size]
+        y = (lo + hi) / 2 + ((lines - 1) / 2 - line) * STATION_ROW_PITCH
+        out += [(k, x, y) for k, x in zip(part, _spread(x_lo, x_hi, len(part)), strict=True)]
+    return out
 
 
 def _pick_slots(spec: WarehouseSpec, shelves: tuple[StaticObstacle, ...]) -> np.ndarray:
@@ -246,12 +260,9 @@ def generate_warehouse(
     (x_lo, y_lo), (x_hi, y_hi) = _inner_bounds(spec, floor)
     _, top = warehouse_extent(spec)
 
-    placed: list[tuple[str, float, float]] = []
-    y_south = _side_y(y_lo, spec.origin[1], "south", counts["drop"])
-    placed += _band_stations(["drop"] * counts["drop"], y_south, x_lo, x_hi, "south")
+    placed = _band_stations(["drop"] * counts["drop"], (y_lo, spec.origin[1]), x_lo, x_hi, "south")
     north_kinds = ["charge"] * counts["charge"] + ["park"] * counts["park"]
-    y_north = _side_y(top, y_hi, "north", len(north_kinds))
-    placed += _band_stations(north_kinds, y_north, x_lo, x_hi, "north")
+    placed += _band_stations(north_kinds, (top, y_hi), x_lo, x_hi, "north")
 
     if counts["pick"]:
         slots = _pick_slots(spec, shelves)

@@ -7,6 +7,7 @@ display and export use the meshes.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,7 +15,8 @@ import trimesh
 
 from worlds.grid import OccupancyGrid
 from worlds.raster import rasterise
-from worlds.scenario import Scenario
+from worlds.scenario import RobotFootprint, Scenario
+from worlds.scenario_generated import expand_fleet
 from worlds.shapes import merge_meshes, obstacle_mesh
 from worlds.static_scene import StaticScene
 
@@ -87,9 +89,16 @@ class World:
         return free * self.grid.resolution**2
 
 
-def build_world(scenario: Scenario) -> World:
-    """Build meshes, grid and the static collision scene for a scenario."""
+def build_world(
+    scenario: Scenario, footprints: Mapping[str, RobotFootprint] | None = None
+) -> World:
+    """Build meshes, grid and the static collision scene for a scenario. With the robot
+    footprints, a ``fleet:`` is expanded into robots on the built grid, so the world's
+    scenario holds every robot (raises FleetError when they do not fit)."""
     meshes = {ob.name: obstacle_mesh(ob) for ob in scenario.obstacles}
     grid = rasterise(scenario.obstacles, scenario.floor, meshes)
     collision = StaticScene(scenario.obstacles, meshes)
-    return World(scenario, meshes, merge_meshes(meshes.values()), grid, collision)
+    world = World(scenario, meshes, merge_meshes(meshes.values()), grid, collision)
+    if footprints is not None and scenario.fleet is not None:
+        world.scenario = expand_fleet(scenario, world.inflated_grid, footprints)
+    return world

@@ -6,7 +6,7 @@ so the conversion walks it once and records a line per key path.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import yaml
 
@@ -15,16 +15,29 @@ KeyPath = tuple[str | int, ...]
 
 @dataclass(frozen=True)
 class YamlDocument:
-    """The parsed value and the 1-based line of each key path (``()`` is the document)."""
+    """The parsed value and the 1-based line of each key path (``()`` is the document).
+
+    ``overrides`` maps each key path whose value came from the command line instead of the
+    file to the key as given there (``fleet.count`` of ``--set fleet.count=120``).
+    """
 
     value: object
     lines: dict[KeyPath, int]
+    overrides: dict[KeyPath, str] = field(default_factory=dict)
 
     def line(self, path: KeyPath) -> int:
         """The line of ``path``, or of its nearest ancestor that has one."""
         while path not in self.lines and path:
             path = path[:-1]
         return self.lines.get(path, 1)
+
+    def override_of(self, path: KeyPath) -> tuple[KeyPath, str] | None:
+        """The overridden key path at or above ``path`` and its key as given, or None."""
+        for end in range(len(path), 0, -1):
+            key = self.overrides.get(path[:end])
+            if key is not None:
+                return path[:end], key
+        return None
 
 
 class YamlSyntaxError(ValueError):

@@ -19,6 +19,7 @@ from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 from worlds.limits import MAX_EPISODE_S, MAX_SEED, MIN_EPISODE_S
+from worlds.overrides import SET_HELP, logged_text, parse_assignments
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
@@ -76,6 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="switch the safety layer off (it slows or stops any command that could lead to "
         "contact), to study a planner's raw behaviour",
     )
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help=SET_HELP, default=None)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument(
@@ -159,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the episode; 0 when every robot arrived without a collision, 1 otherwise."""
     global_name, local_name = split_planners(args.planner)
     path = resolve(args.scenario)
-    world = load(path)
+    world = load(path, parse_assignments(args.set))
     seed = world.scenario.seed if args.seed is None else args.seed
     out = args.out or Path("logs") / f"{world.scenario.name}-seed{seed}.mcap"
     check_writable(out, "--out")
@@ -177,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         every = args.progress_every if args.progress_every else 10.0
         progress, live = _progress_printer(sys.stderr, every)
-    text = Path(path).read_text(encoding="utf-8")
+    text = logged_text(Path(path).read_text(encoding="utf-8"), args.set or [])
     result = run_episode(world, options, out, text, progress)
     if live:
         sys.stderr.write("\n")

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from runner.scenarios import load, resolve
+from worlds.overrides import SET_HELP, parse_assignments
 from worlds.scenario_fields import ScenarioError
 
 EXIT_PROBLEMS = 2
@@ -27,15 +28,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="scenario YAML files (or names of shipped scenarios)",
     )
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help=SET_HELP, default=None)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Validate each file; 0 when all are valid, 2 otherwise."""
     bad = 0
+    overrides = parse_assignments(args.set)
     for file in args.files:
         try:
-            world = load(file)
+            world = load(file, overrides)
         except ScenarioError as exc:
             bad += 1
             for problem in exc.problems:
