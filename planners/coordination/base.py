@@ -35,6 +35,8 @@ class FleetView:
     goals: np.ndarray
     #: Working on a task or an order (not idle, not parking).
     busy: np.ndarray
+    #: (M, 4) the people and forklifts, which no coordinator controls: x, y, yaw, radius.
+    movers: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def count(self) -> int:

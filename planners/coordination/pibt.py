@@ -27,6 +27,8 @@ from planners.coordination.holds import FREE, Holds
 from planners.registry import make_planner
 from worlds.roadmap import Roadmap, dead_ends
 
+#: A robot slower than this (m/s) stands still: it may turn back.
+STILL = 0.05
 #: Sorts after every reachable distance.
 _FAR = 1 << 30
 
@@ -40,13 +42,18 @@ class PibtParams:
     ready_margin: float = 0.3
     #: A place behind a robot is freed once a robot entering it would keep this surface
     #: gap (m) to it.
-    release_gap: float = 0.1
+    release_gap: float = 0.05
     #: The global planner that gives each robot its preferred route over places.
     route_planner: str = "astar-improved"
+    #: Places within this surface gap (m) of a person or forklift, or of where it will be
+    #: after walking on ``mover_ahead`` (m), are left to it: robots take them last and
+    #: leave them when they can (a mover gives way to robots, so robots clear its way).
+    mover_gap: float = 0.5
+    mover_ahead: float = 1.5
 
     def __post_init__(self) -> None:
         """Refuse values that make no rule, naming the field."""
-        for name in ("ready_margin", "release_gap"):
+        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
@@ -132,6 +139,7 @@ class PibtCoordinator:
         """One PIBT step for the ready robots; the others stay where they are cleared to."""
         n = view.count
         self._target = target
+        self._speed = np.abs(view.speed)
         self._next = np.full(n, -1, dtype=np.int64)
         self._want = np.full(n, -1, dtype=np.int64)
         self._reserved = np.full(self.roadmap.size, FREE, dtype=np.int64)
@@ -140,7 +148,9 @@ class PibtCoordinator:
             self._next[i] = target[i]
             self._reserved[target[i]] = i
         self._zone_owner = self._zone_owners()
-        moving = ready & (self.goal_place >= 0) & (self.goal_place != target)
+        self._bubble = self._mover_bubbles(view)
+        in_way = self._bubble[np.maximum(target, 0)] & (target >= 0)
+        moving = ready & (((self.goal_place >= 0) & (self.goal_place != target)) | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
         for a in sorted(np.nonzero(moving)[0], key=lambda i: -priority[i]):
             if self._next[a] < 0:
@@ -148,6 +158,21 @@ class PibtCoordinator:
         for a in np.nonzero(ready & (self._next < 0))[0]:
             self._next[a] = target[a]
             self._reserved[target[a]] = a
+
+    def _mover_bubbles(self, view: FleetView) -> np.ndarray:
+        """(P,) the places left to people and forklifts this tick."""
+        out = np.zeros(self.roadmap.size, dtype=bool)
+        if len(view.movers) == 0 or self.roadmap.size == 0:
+            return out
+        r = float(view.radius.max(initial=0.0))
+        c = self.roadmap.centres
+        ahead = np.linspace(0.0, self.params.mover_ahead, 4)
+        for x, y, yaw, radius in view.movers:
+            px = x + ahead * np.cos(yaw)
+            py = y + ahead * np.sin(yaw)
+            d = np.hypot(c[:, None, 0] - px[None], c[:, None, 1] - py[None]).min(axis=1)
+            out |= d < r + radius + self.params.mover_gap
+        return out
 
     def _zone_owners(self) -> dict[int, int]:
         """The robot in each dead end that has one (-2: more than one)."""
@@ -169,6 +194,8 @@ class PibtCoordinator:
                 if self._reserved[v] != FREE or (v != u and self._on_stack[v]):
                     continue
                 h = int(self.holds.holder[v])
+                if v != u and h == a and self._speed[a] > STILL:
+                    continue  # a robot on its way never turns back into a place behind
                 if v != u and h not in (FREE, a) and self._target[h] != v:
                     continue  # a place behind a moving robot
                 if not self._zone_allows(a, u, v):
@@ -195,12 +222,15 @@ class PibtCoordinator:
         straight = int(nb[self.heading[a]]) if self.heading[a] >= 0 else -1
         options = [int(v) for v in nb if v >= 0] + [u]
 
-        def key(v: int) -> tuple[int, int, int, int, int]:
+        bubble = self._bubble
+
+        def key(v: int) -> tuple[int, int, int, int, int, int]:
             d = int(dist[v]) if dist is not None and dist[v] >= 0 else _FAR
             if dist is None:
                 d = 0 if v == u else 1
             taken = int(self.holds.holder[v] not in (FREE, a))
-            return (d, taken, int(v != route_next), int(v != straight), int(v == u))
+            way = int(bubble[v])
+            return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
 
         ranked = sorted(options, key=key)
         self._want[a] = next((v for v in ranked if v != u), -1)

@@ -29,7 +29,7 @@ from robots.lidar import Scan
 from robots.spec import get_spec
 from runner.env.backends import BACKENDS, Backend, BackendName, PybulletBackend, make_backend
 from runner.env.checks import check_fleet, positions
-from runner.env.movers import Movers
+from runner.env.movers import Movers, mover_radius
 from runner.env.render import top_down
 from runner.env.spaces import action_space, observation_space
 from runner.env.state import RobotState
@@ -344,6 +344,7 @@ class FleetEnv(ParallelEnv):
         fleet as the robots share it (one array for all, see :data:`FLEET_COLUMNS`)."""
         t = self.time
         fleet = self._fleet()
+        movers = self._mover_array()
         return {
             rid: {
                 "time": t,
@@ -353,6 +354,7 @@ class FleetEnv(ParallelEnv):
                 "tasks": len(self._by_id[rid].tasks),
                 "status": self._by_id[rid].status,
                 "fleet": fleet,
+                "movers": movers,
                 "index": self._index[rid],
             }
             for rid in ids
@@ -368,6 +370,14 @@ class FleetEnv(ParallelEnv):
             ],
             dtype=float,
         ).reshape(-1, len(FLEET_COLUMNS))  # fmt: skip
+
+    def _mover_array(self) -> np.ndarray:
+        """(M, 4) every person and forklift now: x, y, yaw and the radius covering it."""
+        return np.array(
+            [(p.x, p.y, p.yaw, mover_radius(ob))
+             for ob, p in ((ob, self.mover_poses[ob.name]) for ob in self.moving)],
+            dtype=float,
+        ).reshape(-1, 4)  # fmt: skip
 
     def render(self) -> np.ndarray | None:
         """A top-down RGB picture of the floor (``render_mode="rgb_array"``), else None."""

@@ -24,6 +24,9 @@ GIVE_WAY_GAP = 0.5
 #: ... anywhere in the half-plane ahead of it (a robot coming in from the side counts: with
 #: a 60 degree cone a person walked into a robot crossing its way on warehouse_large).
 GIVE_WAY_CONE = math.radians(90.0)
+#: A mover that has given way this long (s) to robots standing still walks on past them
+#: (never closer than STEP_GAP), as people do round a robot that waits for them.
+GIVE_WAY_PATIENCE = 3.0
 
 
 def mover_radius(ob: MovingObstacle) -> float:
@@ -40,10 +43,13 @@ class Movers:
     obstacles: tuple[MovingObstacle, ...]
     clocks: dict[str, float] = field(default_factory=dict)
     waiting: dict[str, bool] = field(default_factory=dict)
+    #: How long (s) each mover has given way to robots standing still.
+    waited: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.clocks = {ob.name: 0.0 for ob in self.obstacles}
         self.waiting = {ob.name: False for ob in self.obstacles}
+        self.waited = {ob.name: 0.0 for ob in self.obstacles}
 
     def poses(self) -> dict[str, Pose2D]:
         """Where each mover is now."""
@@ -73,7 +79,9 @@ class Movers:
     ) -> None:
         """Walk each mover on by ``dt`` unless a robot stands close in front of it: within
         :data:`GIVE_WAY_GAP` plus the distance the robot needs to stop (``robots_braking``,
-        m; a person steps aside for a robot that is coming fast)."""
+        m; a person steps aside for a robot that is coming fast), or, after
+        :data:`GIVE_WAY_PATIENCE` of giving way to robots standing still, when only a
+        step would bring it too close."""
         reach = GIVE_WAY_GAP if robots_braking is None else GIVE_WAY_GAP + robots_braking
         now = self.poses()
         for ob in self.obstacles:
@@ -85,7 +93,13 @@ class Movers:
                 gap = dist - robots_radius - mover_radius(ob)
                 bearing = np.arctan2(d[:, 1], d[:, 0]) - pose.yaw
                 ahead = np.cos(bearing) > math.cos(GIVE_WAY_CONE)
-                blocked = bool(((gap < reach) & ahead).any())
+                close = (gap < reach) & ahead
+                blocked = bool(close.any())
+                still = robots_braking is None or bool((robots_braking[close] < 1e-6).all())
+                patient = blocked and still
+                self.waited[ob.name] = self.waited[ob.name] + dt if patient else 0.0
+                if patient and self.waited[ob.name] >= GIVE_WAY_PATIENCE - 1e-9:
+                    blocked = False
                 blocked = blocked or self._step_too_close(ob, robots_xy, robots_radius, gap, dt)
             self.waiting[ob.name] = blocked
             if not blocked:

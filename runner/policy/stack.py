@@ -37,6 +37,8 @@ from worlds.world import World
 
 #: Potential-field robots in a fleet brake for things coming at them this fast (m/s).
 FLEET_APPROACH_SPEED = 1.0
+#: How close (m) a robot the coordinator routes drives to the end of its corridor.
+ROUTED_GOAL_TOLERANCE = 0.05
 #: A robot the safety layer stopped waits for the nearest robot ahead within this surface
 #: gap (m), for the wait-for graph.
 SAFETY_WAIT_GAP = 1.0
@@ -99,9 +101,11 @@ class PlannerStack:
         self.choices: dict[str, PlannerChoice] = {}
         self.pilots: dict[str, RobotPilot] = {}
         bounds = (0.0, 0.0, *sc.floor.size)
+        self.coordination = self._coordination_name(sc.coordination)
+        routed = self.coordination == "pibt"
         for robot, rng in zip(env.robot_configs, rngs, strict=True):
             spec = get_spec(robot.spec)
-            choice = self._choice(robot.planner or sc.planner)
+            choice = self._choice(robot.planner or sc.planner, routed)
             # A bad global planner parameter is one clear error now, not a failed plan later.
             make_planner(choice.global_planner, **choice.global_params)
             self.choices[robot.id] = choice
@@ -129,12 +133,10 @@ class PlannerStack:
         self._radii = np.array([p.spec.radius for p in self.pilots.values()])
         self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
         self._index = {rid: i for i, rid in enumerate(self.ids)}
-        self.coordination = self._coordination_name(sc.coordination)
         self.roadmap = fleet_roadmap(env.world, self._radii) if self.coordination == "pibt" else None
         self.coordinator: Coordinator = make_coordinator(
             self.coordination, env.dt, self.roadmap, coordinator_generator(sc.seed)
         )
-        routed = self.coordination == "pibt"
         for p in self.pilots.values():
             p.routed = routed
         self.watch = DeadlockWatch(len(self.ids), self.ids)
@@ -153,8 +155,10 @@ class PlannerStack:
             return "none"
         return self.options.coordination or scenario
 
-    def _choice(self, scenario: PlannerChoice) -> PlannerChoice:
-        """The planners a robot runs: the scenario's, with the options' overrides."""
+    def _choice(self, scenario: PlannerChoice, routed: bool = False) -> PlannerChoice:
+        """The planners a robot runs: the scenario's, with the options' overrides. A robot
+        the coordinator routes drives onto each place's centre (so the places behind it
+        come free), not just near it."""
         o = self.options
         local = o.local_planner or scenario.local_planner
         if o.local_params is not None:
@@ -163,6 +167,8 @@ class PlannerStack:
             params = dict(scenario.local_params) if o.local_planner is None else {}
         if local.startswith("apf") and o.approach_speed is not None:
             params = {"approach_speed": o.approach_speed, **params}
+        if routed:
+            params = {"goal_tolerance": ROUTED_GOAL_TOLERANCE, **params}
         glob = o.global_planner or scenario.global_planner
         gparams = dict(scenario.global_params) if o.global_planner is None else {}
         return PlannerChoice(glob, local, gparams, params)
@@ -245,9 +251,10 @@ class PlannerStack:
             if int(info["task"]) < int(info["tasks"]):
                 goals[i] = o["goal"]
                 busy[i] = info.get("work", "task") in ("task", "order")
+        movers = next(iter(infos.values())).get("movers", np.zeros((0, 4)))
         return FleetView(
             t, fleet[:, :2].copy(), fleet[:, 2].copy(), speed, self._radii, self._accels,
-            active, fleet[:, 5] > 0, goals, busy,
+            active, fleet[:, 5] > 0, goals, busy, movers,
         )  # fmt: skip
 
     def _coordinate(self, view: FleetView) -> Any:
