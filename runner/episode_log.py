@@ -17,6 +17,7 @@ from types import TracebackType
 
 from planners.episode_metrics import FleetMetrics, RobotMetrics
 from runner.env import FleetEnv
+from runner.env.state import RobotEvent
 from runner.log import messages, topics
 from runner.log.metadata import run_metadata
 from runner.log.recorder import Recorder
@@ -48,6 +49,8 @@ class EpisodeLog:
         self.ticks = 0
         #: Events already written, per robot: (from the environment, from the pilot).
         self._written = {rid: (0, 0) for rid in self._ids}
+        #: Fleet events (orders released) already written.
+        self._fleet_written = 0
         self._gone: set[str] = set()
         self._view_every = max(1, round(1.0 / (env.dt * VIEW_RATE_HZ)))
         if path is None:
@@ -189,7 +192,7 @@ class EpisodeLog:
                 self._rec.write(topics.scan_topic(rid), t_ns, msg)
 
     def _paths_and_events(self, t_ns: int) -> None:
-        """New global paths, and every event since the last tick."""
+        """New global paths, and every event since the last tick (the fleet's last)."""
         assert self._rec is not None
         for s in self._env.states:
             pilot = self._stack.pilots[s.id]
@@ -198,12 +201,20 @@ class EpisodeLog:
                     topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path)
                 )
             done_env, done_pilot = self._written[s.id]
-            for e in [*s.events[done_env:], *pilot.events[done_pilot:]]:
-                e_ns = ns(e.time)
-                msg = messages.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
-                self._rec.write(topics.EVENTS, e_ns, msg)
-                self._rec.write(topics.EVENTS_LOG, e_ns, messages.event_log(msg))
+            self._events([*s.events[done_env:], *pilot.events[done_pilot:]])
             self._written[s.id] = (len(s.events), len(pilot.events))
+        fleet = self._env.fleet_events
+        self._events(fleet[self._fleet_written :])
+        self._fleet_written = len(fleet)
+
+    def _events(self, events: Sequence[RobotEvent]) -> None:
+        """Events on the events topic and, as text, on the log topic."""
+        assert self._rec is not None
+        for e in events:
+            e_ns = ns(e.time)
+            msg = messages.event(e_ns, e.kind, e.robot, e.position[0], e.position[1], e.detail)
+            self._rec.write(topics.EVENTS, e_ns, msg)
+            self._rec.write(topics.EVENTS_LOG, e_ns, messages.event_log(msg))
 
     def _timings(self, t_ns: int) -> None:
         """This tick's planner calls, one message per planner layer."""

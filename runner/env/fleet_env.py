@@ -7,6 +7,10 @@ contact and clearance, advances each robot's task queue when it stands on its go
 returns what each robot senses. Time is simulation time, so a scenario and seed fix every
 observation. The planner stack (:mod:`runner.policy`), `aisle run`, `aisle local` and RL
 users all drive robots through this one loop.
+
+A scenario with orders is lifelong: the environment's shift (:mod:`runner.env.work`)
+releases orders, gives them to idle robots and sends idle robots to park; robots stay on
+when their queues run out, and those still on at the time limit end with ``shift_end``.
 """
 
 from __future__ import annotations
@@ -30,11 +34,13 @@ from robots.spec import get_spec
 from runner.env.backends import BACKENDS, Backend, BackendName, PybulletBackend, make_backend
 from runner.env.checks import check_fleet, positions
 from runner.env.movers import Movers
+from runner.env.orders import OrderBook
 from runner.env.render import top_down
 from runner.env.spaces import action_space, observation_space
-from runner.env.state import RobotState
+from runner.env.state import RobotEvent, RobotState
 from runner.env.tasks import task_queue
 from runner.env.timing import StageTimes
+from runner.env.work import Shift
 from runner.scenarios import load
 from runner.sim import DriveMode, Sim
 from worlds.collision import CollisionScene
@@ -51,6 +57,9 @@ REWARD_TASK = 10.0
 PENALTY_COLLISION = 100.0
 #: Sim time is compared with the limit to this slack, so float steps do not add a tick.
 TIME_SLACK = 1e-9
+
+#: Outcomes of robots the time limit ended (truncated, not terminated).
+_TIME_UP = (Outcome.TIMEOUT, Outcome.SHIFT_END)
 
 #: The columns of the fleet array in every robot's info: pose, speed, disc radius, whether
 #: the robot is on the floor (it has not left) and whether it still runs.
@@ -114,7 +123,12 @@ class FleetEnv(ParallelEnv):
         self.physics_dt = settings.physics_dt
         self.substeps = max(1, round(self.dt / settings.physics_dt))
         self.max_time = settings.max_time if max_time is None else float(max_time)
+        #: What a robot does with nothing to do. With fixed task queues ``park`` is ``stay``
+        #: once the robot has ended; parking is for idle robots of lifelong episodes.
         self.on_done = settings.on_done
+        #: Orders give the robots work all episode long (the scenario has ``orders``).
+        self.lifelong = sc.lifelong
+        self._shift = Shift(self.world, self.on_done, goal_tolerance) if sc.lifelong else None
         self.goal_tolerance = float(goal_tolerance)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise EnvError(f"render_mode must be one of {self.metadata['render_modes']}")
@@ -155,6 +169,16 @@ class FleetEnv(ParallelEnv):
         """The pybullet backend's simulation; None on the plane, before reset, once closed."""
         return self._backend.sim if isinstance(self._backend, PybulletBackend) else None
 
+    @property
+    def orders(self) -> OrderBook:
+        """The episode's order book (empty when the episode is not lifelong)."""
+        return self._shift.book if self._shift is not None else OrderBook()
+
+    @property
+    def fleet_events(self) -> list[RobotEvent]:
+        """Events of the fleet, not of one robot (``robot`` is FLEET_EVENT): orders released."""
+        return self._shift.events if self._shift is not None else []
+
     def state_of(self, agent: str) -> RobotState:
         """The episode state of one robot (read it, do not change it)."""
         return self._by_id[agent]
@@ -173,7 +197,7 @@ class FleetEnv(ParallelEnv):
         self.states = tuple(
             RobotState(
                 r, self._specs[r.id], UnicycleLimits.from_spec(self._specs[r.id]),
-                task_queue(r, sc), r.start,
+                task_queue(r, sc), r.start, lifelong=self.lifelong,
             )
             for r in self.robot_configs
         )  # fmt: skip
@@ -197,7 +221,10 @@ class FleetEnv(ParallelEnv):
             if not s.tasks:
                 s.end(Outcome.REACHED, 0.0)
         self.clearance = check_fleet(self.scene, self.states, sc.floor.size, 0.0)
+        if self._shift is not None:
+            self._shift.reset(self.states, self.seed, self.max_time)
         self._arrivals(0.0)
+        self._work(0.0)
         self.scans = {s.id: _EMPTY_SCAN for s in self.states}
         self.fresh: set[str] = set()
         self._sense()
@@ -238,7 +265,9 @@ class FleetEnv(ParallelEnv):
         self._arrivals(t)
         if t >= self.max_time - TIME_SLACK:
             for s in self.states:
-                s.end(Outcome.TIMEOUT, t)
+                s.end(Outcome.SHIFT_END if self.lifelong else Outcome.TIMEOUT, t)
+        else:
+            self._work(t)
         c2 = time.perf_counter()
         self._sense()
         self._park()
@@ -248,8 +277,8 @@ class FleetEnv(ParallelEnv):
         rewards = {
             s.id: self._reward(s, before[s.id], len(s.task_times) - done_before[s.id]) for s in live
         }
-        terminations = {s.id: not s.active and s.outcome is not Outcome.TIMEOUT for s in live}
-        truncations = {s.id: s.outcome is Outcome.TIMEOUT for s in live}
+        terminations = {s.id: not s.active and s.outcome not in _TIME_UP for s in live}
+        truncations = {s.id: s.outcome in _TIME_UP for s in live}
         self.agents = [s.id for s in self.states if s.active]
         return self._observations(ids), rewards, terminations, truncations, self._infos(ids)
 
@@ -278,7 +307,9 @@ class FleetEnv(ParallelEnv):
     def _park(self) -> None:
         """Stop the wheels of robots that ended (a motor keeps its last target), and take
         robots that are done off the floor when the scenario says they leave (after this
-        tick's scans, which saw them still there)."""
+        tick's scans, which saw them still there). A robot that ended stays where it is
+        under ``on_done: park`` (parking is for idle robots of lifelong episodes, which
+        never end as reached and so never leave either)."""
         assert self._backend is not None
         for s in self.states:
             if s.active or s.parked:
@@ -291,10 +322,20 @@ class FleetEnv(ParallelEnv):
                 self._backend.command_wheels(s.id, STOP)
 
     def _arrivals(self, t: float) -> None:
-        """A running robot standing on its goal has done that task."""
+        """A running robot standing on its goal has done that task (an order's pick or drop
+        is booked too)."""
         for s in self.states:
-            if s.active and self._to_goal(s) <= self.goal_tolerance:
-                s.task_done(t)
+            if s.active and s.goal is not None and self._to_goal(s) <= self.goal_tolerance:
+                task = s.task_done(t)
+                if self._shift is not None:
+                    self._shift.arrived(s, task, t)
+
+    def _work(self, t: float) -> None:
+        """A lifelong episode's orders due by ``t`` released and handed out, idle robots
+        sent to park (see :class:`runner.env.work.Shift`)."""
+        if self._shift is not None:
+            self._shift.release(t)
+            self._shift.update(t, self.states)
 
     def _to_goal(self, s: RobotState) -> float:
         """Distance from the robot to its current goal (0 when it has none)."""
@@ -340,8 +381,9 @@ class FleetEnv(ParallelEnv):
 
     def _infos(self, ids: Sequence[str]) -> dict[str, dict[str, Any]]:
         """What a planner needs beyond the observation: the scan's world points and beams,
-        whether it is new this tick, the task queue's progress, the robot's status, and the
-        fleet as the robots share it (one array for all, see :data:`FLEET_COLUMNS`)."""
+        whether it is new this tick, the task queue's progress, the robot's status, what it
+        works on and the order it holds (``""``: none), and the fleet as the robots share it
+        (one array for all, see :data:`FLEET_COLUMNS`)."""
         t = self.time
         fleet = self._fleet()
         return {
@@ -352,6 +394,8 @@ class FleetEnv(ParallelEnv):
                 "task": self._by_id[rid].task_index,
                 "tasks": len(self._by_id[rid].tasks),
                 "status": self._by_id[rid].status,
+                "work": self._by_id[rid].work,
+                "order": self._by_id[rid].order,
                 "fleet": fleet,
                 "index": self._index[rid],
             }

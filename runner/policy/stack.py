@@ -4,6 +4,11 @@ Each robot has a pilot (its improved-A* route and local planner, see
 :mod:`runner.policy.pilot`); over the fleet, the right-of-way rule says who gives way, and
 pairs of stalled robots next to each other are logged as deadlocks. The stack reads only
 what :class:`runner.env.FleetEnv` observes and reports, plus the world's map.
+
+In a lifelong episode a robot's task queue grows as orders come: new work always arrives
+under a new task index in the environment's info, and a pilot plans whenever the index
+changes. An idle robot (info ``work`` is ``idle``) has nothing to plan for: it stands
+still, and its pilot does not run (so standing idle is no stall).
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ import numpy as np
 
 from planners import grid_search, safety, smoothing
 from planners.local_registry import make_local_planner, warm_up_local_planner
-from planners.local_types import Command
+from planners.local_types import STOP, Command
 from planners.outcomes import EventKind
 from planners.registry import make_planner
 from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
@@ -114,6 +119,8 @@ class PlannerStack:
                 for rid, p in self.pilots.items()
             }
         self._last_intervention: dict[str, EventKind | None] = dict.fromkeys(self.ids)
+        #: What each robot works on, from the environment's last info (see ``mode``).
+        self._work: dict[str, str] = dict.fromkeys(self.ids, "task")
         #: Wall seconds the safety layers have taken, for the benchmark's breakdown.
         self.safety_seconds = 0.0
         self._rule = RightOfWay(TrafficParams(), len(self.ids))
@@ -148,8 +155,12 @@ class PlannerStack:
             warm_up_local_planner(name, pilot.limits, pilot.spec.radius)
 
     def mode(self, robot: str) -> str:
-        """What a running robot is doing, for the log."""
-        return self.pilots[robot].mode
+        """What a running robot is doing, for the log: ``idle`` with nothing to do, ``park``
+        on its way to park (unless it gives way), else its pilot's mode."""
+        pilot, work = self.pilots[robot], self._work[robot]
+        if work == "idle" or (work == "park" and not pilot.holding):
+            return work
+        return pilot.mode
 
     def force(self, robot: str) -> tuple[float, float]:
         """The robot's local planner's last resultant force."""
@@ -178,6 +189,11 @@ class PlannerStack:
         fleet = infos[live[0]]["fleet"]
         for rid in live:
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
+            self._work[rid] = str(info.get("work", "task"))
+            if self._work[rid] == "idle":
+                pilot.holding = pilot.stalled = False
+                actions[rid] = STOP
+                continue
             velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
             goal = (float(o["goal"][0]), float(o["goal"][1]))
             sensed = Sensed.of(info, int(pilot.spec.lidar.beams))
