@@ -16,6 +16,7 @@ from planners.dispatch import DistanceFields
 from planners.orders import order_generator, order_stream
 from planners.outcomes import FLEET_EVENT, EventKind, Outcome
 from runner.env import FleetEnv
+from runner.env.state import WORK_KINDS
 from runner.env.work import DISPATCH_MARGIN
 from runner.episode import EpisodeOptions, run_episode
 from runner.policy.stack import PlannerStack, StackOptions, robot_generators
@@ -158,7 +159,7 @@ def test_the_release_event_says_the_order_and_stands_at_its_pick(shift):
 def test_no_robot_is_idle_while_it_holds_an_order(shift):
     for infos in shift.infos:
         for info in infos.values():
-            assert info["work"] in ("order", "park", "idle")
+            assert info["work"] in WORK_KINDS and info["work"] != "task"
             assert (info["work"] == "order") == (info["order"] != "")
 
 

@@ -69,6 +69,7 @@ class RobotState:
     lifelong: bool = False
 
     def __post_init__(self) -> None:
+        """A lifelong robot without tasks of its own starts idle."""
         if self.lifelong and not self.tasks:
             self.tasks.append(idle_spell(self.pose.x, self.pose.y))
 
