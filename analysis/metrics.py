@@ -3,8 +3,9 @@
 Per robot, :func:`planners.episode_metrics.robot_metrics` gets the logged samples that
 :func:`~planners.episode_metrics.run_samples` selects, the outcome and end time of the robot's
 first ending event, its task_done times and all its events, exactly as the runner's live
-summary does; the fleet goes through :func:`~planners.episode_metrics.fleet_metrics`. The
-log's own summary is never copied: it is only compared with, to flag any disagreement.
+summary does; the fleet goes through :func:`~planners.episode_metrics.fleet_metrics` with
+every logged event and each robot's ``/aisle/state`` samples. The log's own summary is never
+copied: it is only compared with, to flag any disagreement.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ from planners.episode_metrics import (
     fleet_metrics,
     robot_metrics,
     run_samples,
+    running_samples,
 )
+from planners.fleet_metrics import Event, RobotTicks, deadlocks_from_events, plain_events
 from planners.outcomes import ENDINGS, RUNNING
 
 
@@ -67,13 +70,27 @@ def outcome(events: Sequence[LoggedEvent]) -> tuple[str, float | None]:
 
 
 def deadlocks(events: Sequence[LoggedEvent]) -> int:
-    """Distinct robot pairs in deadlock events (each robot of a pair logs one)."""
-    pairs = {
-        tuple(sorted((e.robot, str(e.detail.get("with", "")))))
-        for e in events
-        if e.kind == "deadlock"
-    }
-    return len(pairs)
+    """Deadlock cycles by cycle id (each member logs one; older logs: robot pairs)."""
+    return len(deadlocks_from_events(plain_events(events)))
+
+
+def fleet_events(episode: Episode) -> tuple[Event, ...]:
+    """Every logged event as the fleet figures read them."""
+    return plain_events(episode.events)
+
+
+def robot_ticks(episode: Episode) -> list[RobotTicks]:
+    """Each robot's logged per-tick time, position, speed and whether it was running."""
+    out = []
+    for robot in episode.robots:
+        track = episode.trajectories.get(robot)
+        if track is None:
+            empty = np.zeros(0)
+            out.append(RobotTicks(robot, empty, empty, empty, empty, np.zeros(0, dtype=bool)))
+        else:
+            running = running_samples(track.modes)
+            out.append(RobotTicks(robot, track.t, track.x, track.y, track.v, running))
+    return out
 
 
 def robot_figures(episode: Episode, robot: str) -> RobotMetrics:
@@ -146,6 +163,8 @@ def live_differences(
                 out.append(f"{r.robot}.{f.name}: live {live.get(f.name)!r}, log {ours!r}")
     live_fleet = summary.get("fleet", {})
     for key, ours in asdict(fleet).items():
+        if key not in live_fleet:
+            continue  # an older log, written before the figure existed
         if not _same(live_fleet.get(key), ours):
             out.append(f"fleet.{key}: live {live_fleet.get(key)!r}, log {ours!r}")
     return tuple(out)
@@ -154,7 +173,7 @@ def live_differences(
 def analyse(episode: Episode) -> Analysis:
     """Every figure of one episode, per robot and for the fleet."""
     robots = tuple(robot_figures(episode, r) for r in episode.robots)
-    fleet = fleet_metrics(robots, episode.end_time_s, deadlocks(episode.events))
+    fleet = fleet_metrics(robots, episode.end_time_s, fleet_events(episode), robot_ticks(episode))
     summary = episode.live_summary
     return Analysis(
         log=str(episode.path),

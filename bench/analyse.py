@@ -208,7 +208,7 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
         rec.write(
             topics.SUMMARY,
             t_ns,
-            messages.summary(t_ns, figures, fleet_metrics(figures, end, 0), False),
+            messages.summary(t_ns, figures, fleet_metrics(figures, end), False),
         )
         return rec.stats.messages
 

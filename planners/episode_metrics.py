@@ -1,7 +1,8 @@
 """Episode metrics, defined once: per robot from its trajectory and events, per fleet.
 
 The runner computes these live at the end of an episode and the analysis recomputes them
-from a log with the same functions, so the two agree by construction.
+from a log with the same functions, so the two agree by construction. The fleet's order,
+waiting and deadlock figures come from :mod:`planners.fleet_metrics`.
 """
 
 from __future__ import annotations
@@ -12,14 +13,37 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.fleet_metrics import (
+    Event,
+    RobotTicks,
+    deadlock_time,
+    deadlocks_from_events,
+    has_orders,
+    holdings,
+    orders_from_events,
+    service_stats,
+    unresolved,
+    utilisation,
+    wait_share,
+)
 from planners.metrics import path_length, smoothness, trajectory_turns
 from planners.outcomes import OUTCOMES, EventKind, Outcome
 
 
+def running_samples(modes: Sequence[str]) -> np.ndarray:
+    """Which of a robot's per-tick samples it was running on the floor: every sample
+    before the first one that shows its outcome (after that it stands, parks or has left
+    the floor, and its pose and clearance say nothing about its run)."""
+    ended = np.isin(np.asarray(modes, dtype=object), OUTCOMES)
+    return ~np.logical_or.accumulate(ended)
+
+
 def run_samples(modes: Sequence[str]) -> np.ndarray:
     """Which of a robot's per-tick samples belong to its run: every sample while it runs,
-    and the first one that shows its outcome (the pose where it ended)."""
-    ended = np.isin(np.asarray(modes, dtype=object), OUTCOMES)
+    and the first one that shows its outcome (the pose where it ended, still on the floor:
+    a robot that leaves is taken off after that tick). Path and clearance figures use only
+    these, so a robot that left the floor stops counting."""
+    ended = ~running_samples(modes)
     keep = ~ended
     first = int(np.argmax(ended)) if ended.any() else -1
     if first >= 0:
@@ -106,7 +130,9 @@ def robot_metrics(
 
 @dataclass(frozen=True)
 class FleetMetrics:
-    """What the fleet did: arrivals, makespan, sum of costs, throughput, safety."""
+    """What the fleet did: arrivals, makespan, sum of costs, throughput, safety, and for a
+    lifelong episode its orders, service times, utilisation, waiting and deadlocks (0 or
+    None for an episode without orders; see docs/analysis.md for each definition)."""
 
     robots: int
     arrived: int
@@ -116,21 +142,50 @@ class FleetMetrics:
     tasks_done: int
     tasks_per_hour: float
     collisions: int
+    #: Deadlock cycles, counted by cycle id (older logs: by robot pair).
     deadlocks: int
     duration_s: float
     #: The safety layer's interventions over the fleet (slowdowns and stops).
     interventions: int = 0
+    orders_released: int = 0
+    orders_done: int = 0
+    #: Orders done per hour of the episode.
+    throughput_per_hour: float = 0.0
+    #: Release to drop of the orders done: median and 95th percentile (None: none done).
+    service_median_s: float | None = None
+    service_p95_s: float | None = None
+    #: Time robots held an order over robots x duration (None without orders).
+    utilisation: float | None = None
+    #: Share of robot-ticks with an order in which the robot stood (None: no such tick).
+    wait_share: float | None = None
+    #: Seconds in deadlock cycles (unresolved ones counted to the end), and how many never
+    #: resolved.
+    deadlock_time_s: float = 0.0
+    unresolved_deadlocks: int = 0
 
 
 def fleet_metrics(
-    robots: Sequence[RobotMetrics], duration_s: float, deadlocks: int
+    robots: Sequence[RobotMetrics],
+    duration_s: float,
+    events: Sequence[Event] = (),
+    ticks: Sequence[RobotTicks] = (),
 ) -> FleetMetrics:
-    """Fleet figures: makespan is when the last arrived robot finished (the episode's length
-    when any robot did not arrive); sum of costs adds every robot's time."""
+    """Fleet figures from the robots' metrics, every event of the episode (plain tuples,
+    see :func:`planners.fleet_metrics.plain_events`) and each robot's per-tick samples.
+
+    Makespan is when the last arrived robot finished (the episode's length when any robot
+    did not arrive); sum of costs adds every robot's time; the order figures are those of
+    :mod:`planners.fleet_metrics`, None or 0 for an episode without orders."""
     n = len(robots)
     arrived = sum(r.arrived for r in robots)
     done = sum(r.tasks_done for r in robots)
     makespan = max((r.time_s for r in robots), default=0.0) if arrived == n else duration_s
+    cycles = deadlocks_from_events(events)
+    lifelong = has_orders(events)
+    orders = orders_from_events(events)
+    held = holdings(events, {r.robot: r.time_s for r in robots})
+    median, p95 = service_stats(orders)
+    orders_done = sum(o.done_s is not None for o in orders)
     return FleetMetrics(
         robots=n,
         arrived=arrived,
@@ -140,7 +195,16 @@ def fleet_metrics(
         tasks_done=done,
         tasks_per_hour=done * 3600.0 / duration_s if duration_s > 0 else 0.0,
         collisions=sum(r.collisions for r in robots),
-        deadlocks=int(deadlocks),
+        deadlocks=len(cycles),
         duration_s=float(duration_s),
         interventions=sum(r.safety_slowdowns + r.safety_stops for r in robots),
+        orders_released=len(orders),
+        orders_done=orders_done,
+        throughput_per_hour=orders_done * 3600.0 / duration_s if duration_s > 0 else 0.0,
+        service_median_s=median,
+        service_p95_s=p95,
+        utilisation=utilisation(held, n, duration_s) if lifelong else None,
+        wait_share=wait_share(ticks, held) if lifelong else None,
+        deadlock_time_s=deadlock_time(cycles, duration_s),
+        unresolved_deadlocks=unresolved(cycles),
     )

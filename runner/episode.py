@@ -10,7 +10,7 @@ split per robot, so a seed fixes the log's content.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,10 +23,12 @@ from planners.episode_metrics import (
     fleet_metrics,
     robot_metrics,
     run_samples,
+    running_samples,
 )
+from planners.fleet_metrics import EventLike, RobotTicks, plain_events
 from planners.outcomes import Outcome
 from runner.env import FleetEnv
-from runner.env.state import RobotState
+from runner.env.state import RobotEvent, RobotState
 from runner.env.timing import StageTimes
 from runner.episode_log import EpisodeLog
 from runner.episode_view import EpisodeView
@@ -34,8 +36,8 @@ from runner.policy.stack import Decision, PlannerStack, StackOptions, robot_gene
 from runner.sim import DriveMode
 from worlds.world import World
 
-#: One per-tick sample of a robot, as the log holds it: x, y, clearance, mode.
-Sample = tuple[float, float, float, str]
+#: One per-tick sample of a robot, as the log holds it: time, x, y, speed, clearance, mode.
+Sample = tuple[float, float, float, float, float, str]
 Observations = dict[str, dict[str, np.ndarray]]
 Infos = dict[str, dict[str, Any]]
 
@@ -102,8 +104,10 @@ def _mode(env: FleetEnv, stack: PlannerStack, s: RobotState) -> str:
 
 def _sample(env: FleetEnv, stack: PlannerStack, history: dict[str, list[Sample]]) -> None:
     """Every robot's sample of this tick, from the same numbers the log writes."""
+    t = env.time
     for s, gap in zip(env.states, env.clearance, strict=True):
-        history[s.id].append((s.pose.x, s.pose.y, float(gap), _mode(env, stack, s)))
+        sample = (t, s.pose.x, s.pose.y, s.velocity.v, float(gap), _mode(env, stack, s))
+        history[s.id].append(sample)
 
 
 def run_episode(
@@ -183,7 +187,7 @@ def _loop(
     t = env.time
     timings.safety = stack.safety_seconds
     robots = tuple(_metrics(s, stack, history[s.id], t) for s in env.states)
-    fleet = fleet_metrics(robots, t, stack.deadlocks)
+    fleet = episode_fleet_metrics(robots, history, _episode_events(env, stack), t)
     c5 = time.perf_counter()
     log.finish(t, robots, fleet, interrupted)
     timings.logging += time.perf_counter() - c5
@@ -207,7 +211,7 @@ def _decide(env: FleetEnv, stack: PlannerStack, obs: Observations, infos: Infos)
 
 def _metrics(s: RobotState, stack: PlannerStack, samples: list[Sample], t: float) -> RobotMetrics:
     """The robot's metrics from the same per-tick samples the log holds."""
-    xs, ys, gaps, modes = zip(*samples, strict=True)
+    _, xs, ys, _, gaps, modes = zip(*samples, strict=True)
     keep = run_samples(modes)
     xy = np.column_stack([xs, ys])[keep]
     events = sorted([*s.events, *stack.pilots[s.id].events], key=lambda e: e.time)
@@ -215,3 +219,31 @@ def _metrics(s: RobotState, stack: PlannerStack, samples: list[Sample], t: float
         s.id, s.status, xy, s.end_time if s.end_time is not None else t, s.task_times,
         len(s.tasks), np.asarray(gaps)[keep], [(e.kind, e.detail) for e in events],
     )  # fmt: skip
+
+
+def _episode_events(env: FleetEnv, stack: PlannerStack) -> list[RobotEvent]:
+    """Every event of the episode as the log holds it: each robot's, from the environment
+    and from its pilot."""
+    return [e for s in env.states for e in (*s.events, *stack.pilots[s.id].events)]
+
+
+def robot_ticks(robot: str, samples: Sequence[Sample]) -> RobotTicks:
+    """A robot's per-tick samples as the fleet figures read them."""
+    if not samples:
+        empty = np.zeros(0)
+        return RobotTicks(robot, empty, empty, empty, empty, np.zeros(0, dtype=bool))
+    t, x, y, v, _, modes = zip(*samples, strict=True)
+    return RobotTicks(robot, *(np.asarray(c, dtype=float) for c in (t, x, y, v)),
+                      running_samples(modes))  # fmt: skip
+
+
+def episode_fleet_metrics(
+    robots: Sequence[RobotMetrics],
+    history: Mapping[str, Sequence[Sample]],
+    events: Sequence[EventLike],
+    t: float,
+) -> FleetMetrics:
+    """The fleet's metrics from the robots' metrics, the per-tick samples and every event of
+    the episode, as the analysis recomputes them from the log."""
+    ticks = [robot_ticks(r.robot, history.get(r.robot, ())) for r in robots]
+    return fleet_metrics(robots, t, plain_events(events), ticks)

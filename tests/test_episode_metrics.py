@@ -55,13 +55,14 @@ def test_square_trajectory_has_three_turns_and_its_length():
 def test_a_collision_is_never_an_arrival_and_fleet_figures_add_up():
     a = robot_metrics("a", "reached", _square(), 10.0, [4.0, 10.0], 2, np.ones(3), [])
     b = robot_metrics("b", "collided", _square(), 3.0, [], 1, np.zeros(3), [("collision", {})])
-    f = fleet_metrics([a, b], 20.0, deadlocks=1)
+    pair = [("deadlock", "a", 5.0, {"with": "b"}), ("deadlock", "b", 5.0, {"with": "a"})]
+    f = fleet_metrics([a, b], 20.0, pair)
     assert not b.arrived and b.collisions == 1
     assert (f.arrived, f.arrival_rate, f.collisions, f.deadlocks) == (1, 0.5, 1, 1)
     assert f.makespan_s == 20.0  # not everyone arrived: the episode's length
     assert f.sum_of_costs_s == pytest.approx(13.0)
     assert f.tasks_per_hour == pytest.approx(2 * 3600 / 20.0)
-    g = fleet_metrics([a], 20.0, deadlocks=0)
+    g = fleet_metrics([a], 20.0)
     assert g.makespan_s == 10.0 and g.arrival_rate == 1.0
 
 

@@ -85,7 +85,7 @@ def sample_messages() -> list[tuple[str, int, dict[str, Any]]]:
     square = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]], dtype=float)
     outcome = robot_metrics("r1", "reached", square, 40.05, [40.05], 1, np.array([0.31]), [])
     stuck = robot_metrics("r2", "stuck", square[:2], 4.0, [], 2, np.array([]), [("collision", {})])
-    fleet = fleet_metrics([outcome, stuck], 40.05, 0)
+    fleet = fleet_metrics([outcome, stuck], 40.05)
     return [
         (topics.SCENE, 0, initial_scene(0, OBSTACLES, {"r1": (0.3, 0.4)}, MOVING)),
         (
