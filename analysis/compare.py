@@ -106,7 +106,23 @@ FLEET_METRICS: tuple[Metric, ...] = (
     Metric("tasks per hour", lambda f: f.tasks_per_hour, +1, 0),
     Metric("collisions", lambda f: f.collisions, -1, 0, "collided less", "collisions"),
     Metric("deadlocks", lambda f: f.deadlocks, -1, 0, "had fewer deadlocks", "deadlocks"),
+    Metric("deadlock time (s)", lambda f: f.deadlock_time_s, -1, 1),
+    Metric("safety interventions", lambda f: f.interventions, -1, 0),
 )
+#: The order stream's figures, compared when any of the logs had orders.
+ORDER_METRICS: tuple[Metric, ...] = (
+    Metric("orders released", lambda f: f.orders_released, 0, 0),
+    Metric("orders done", lambda f: f.orders_done, +1, 0, "did more orders", "orders"),
+    Metric(
+        "throughput (orders/h)", lambda f: f.throughput_per_hour, +1, 0,
+        "had a higher throughput", "orders/h",
+    ),
+    Metric("service median (s)", lambda f: f.service_median_s, -1, 1, "served orders sooner", "s"),
+    Metric("service p95 (s)", lambda f: f.service_p95_s, -1, 1),
+    Metric("utilisation", lambda f: f.utilisation, 0, 3),
+    Metric("wait share", lambda f: f.wait_share, -1, 3, "waited less", "of robot-ticks with work"),
+    Metric("unresolved deadlocks", lambda f: f.unresolved_deadlocks, -1, 0),
+)  # fmt: skip
 
 
 def labels(n: int) -> list[str]:
@@ -143,6 +159,8 @@ def check_comparable(entries: Sequence[Entry]) -> tuple[str, ...]:
 
 def _fmt(value: Any, digits: int) -> str:
     """A value for the table; '-' for a missing or non-finite number."""
+    if value is None:
+        return "-"
     if isinstance(value, float):
         return f"{value:.{digits}f}" if math.isfinite(value) else "-"
     return str(value)
@@ -213,7 +231,8 @@ def compare(entries: Sequence[Entry]) -> Comparison:
         rows += [_row(robot, m, planning, names, [True] * len(per)) for m in PLANNING_METRICS]
     fleets: list[FleetMetrics] = [e.analysis.fleet for e in entries]
     everyone = [f.arrived == f.robots for f in fleets]
-    for m in FLEET_METRICS:
+    lifelong = any(f.lifelong for f in fleets)
+    for m in (*FLEET_METRICS, *(ORDER_METRICS if lifelong else ())):
         row = _row("fleet", m, fleets, names, everyone if m.arrived_only else [True] * len(fleets))
         rows.append(row)
         if (s := _sentence(row, m, names)) is not None:

@@ -2,7 +2,9 @@
 
 JSON of one log is an object: ``log``, ``scenario``, ``seed``, ``planners``, ``truncated``,
 ``truncated_at_s``, ``robots`` (one object per robot: every RobotMetrics field, ``arrived``
-and the planning times), ``fleet`` (every FleetMetrics field) and ``live_summary_agrees``.
+and the planning times), ``fleet`` (every FleetMetrics field: arrivals, makespan, safety,
+and the order stream's throughput, service times, utilisation, wait share and deadlocks) and
+``live_summary_agrees``.
 Non-finite numbers are null. CSV has one row per robot of every log, with the log's fields
 and its fleet figures (prefixed ``fleet_``) repeated on each row.
 """
@@ -137,15 +139,46 @@ def robot_table(
     return render_table([head for head, _ in picked], rows)
 
 
-def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
-    """The fleet's figures on one line; ``with_rate`` adds the share of robots that arrived."""
-    rate = f" ({100 * f.arrival_rate:.0f}%)" if with_rate else ""
+def _share(value: float | None) -> str:
+    """A share as a percentage, '-' when there is none."""
+    return "-" if value is None else f"{100 * value:.1f}%"
+
+
+def _seconds(value: float | None) -> str:
+    """Seconds with one decimal, '-' when there are none."""
+    return "-" if value is None else f"{value:.1f} s"
+
+
+def deadlock_text(f: FleetMetrics) -> str:
+    """'2 deadlocks (14.5 s, 1 unresolved)'; the time only when the cycles were timed."""
+    text = f"{f.deadlocks} deadlocks"
+    if f.deadlock_time_s > 0 or f.unresolved_deadlocks:
+        text += f" ({f.deadlock_time_s:.1f} s, {f.unresolved_deadlocks} unresolved)"
+    return text
+
+
+def orders_line(f: FleetMetrics) -> str:
+    """The order stream's figures on one line: released, done, throughput, service time,
+    utilisation and wait share."""
     return (
+        f"orders: {f.orders_released} released, {f.orders_done} done "
+        f"({f.throughput_per_hour:.0f}/h), service median {_seconds(f.service_median_s)}, "
+        f"p95 {_seconds(f.service_p95_s)}, utilisation {_share(f.utilisation)}, "
+        f"wait share {_share(f.wait_share)}"
+    )
+
+
+def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
+    """The fleet's figures on one line, and the orders' on a second when the episode had
+    an order stream; ``with_rate`` adds the share of robots that arrived."""
+    rate = f" ({100 * f.arrival_rate:.0f}%)" if with_rate else ""
+    line = (
         f"fleet: {f.arrived}/{f.robots} arrived{rate}, makespan {f.makespan_s:.2f} s, "
         f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
-        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {f.deadlocks} deadlocks, "
+        f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {deadlock_text(f)}, "
         f"{f.interventions} safety interventions"
     )
+    return line + "\n" + orders_line(f) if f.lifelong else line
 
 
 def planner_label(planners: dict[str, Any]) -> str:

@@ -163,6 +163,11 @@ class FleetMetrics:
     deadlock_time_s: float = 0.0
     unresolved_deadlocks: int = 0
 
+    @property
+    def lifelong(self) -> bool:
+        """True when the episode had an order stream (its order figures mean something)."""
+        return self.utilisation is not None
+
 
 def fleet_metrics(
     robots: Sequence[RobotMetrics],

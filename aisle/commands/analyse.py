@@ -7,8 +7,9 @@ import json
 import sys
 from pathlib import Path
 
+from analysis.episode import Episode
 from analysis.logs import Problem, expand, read, unique_stems
-from analysis.metrics import analyse
+from analysis.metrics import Analysis, analyse
 from analysis.report import to_csv, to_json, to_text
 from worlds.errors import AisleError
 
@@ -37,27 +38,82 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     fmt.add_argument("--csv", action="store_true", help="print CSV: one row per robot per log")
     p.add_argument(
         "--plot",
+        nargs="?",
+        const=NEXT_TO_LOG,
         type=Path,
         metavar="DIR",
-        help="write <log>-trajectories.png and <log>-speed-clearance.png per log into DIR",
+        help="write PNGs per log (<log>-trajectories, -speed-clearance, -waits and, with "
+        "orders, -throughput) into DIR, or next to each log without DIR",
+    )
+    p.add_argument("--out", type=Path, metavar="DIR", help="where --plot writes (implies --plot)")
+    who = p.add_mutually_exclusive_group()
+    who.add_argument(
+        "--per-robot", action="store_true", help="plots: one speed and clearance line per robot"
+    )
+    who.add_argument(
+        "--robots",
+        type=robot_list,
+        metavar="IDS",
+        help="plots: one line each for these robots, e.g. r01,r07 (the others in grey)",
     )
     p.set_defaults(func=run)
 
 
-def _plot_dir(folder: Path) -> None:
+#: --plot without a folder: the PNGs go next to each log.
+NEXT_TO_LOG = Path("")
+
+
+def robot_list(text: str) -> list[str]:
+    """``ID,ID,...``: robot ids, none empty."""
+    ids = [part.strip() for part in text.split(",")]
+    if not ids or any(not i for i in ids):
+        raise argparse.ArgumentTypeError(f"expected robot ids separated by commas, got {text!r}")
+    return ids
+
+
+def _plot_dir(folder: Path, flag: str) -> None:
     """Make the plot folder, or fail before reading any log."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise AisleError(f"--plot {folder}: cannot make the folder ({exc.strerror})") from None
+        raise AisleError(f"{flag} {folder}: cannot make the folder ({exc.strerror})") from None
     if not folder.is_dir():
-        raise AisleError(f"--plot {folder}: not a folder")
+        raise AisleError(f"{flag} {folder}: not a folder")
+
+
+def _plot_folder(args: argparse.Namespace) -> Path | None:
+    """Where plots go: --out, the --plot folder, NEXT_TO_LOG, or None for no plots. A log
+    file given right after a bare --plot is a log, not the folder."""
+    plot: Path | None = args.plot
+    if plot is not None and plot != NEXT_TO_LOG and (plot.suffix == ".mcap" or plot.is_file()):
+        args.logs.insert(0, str(plot))
+        plot = NEXT_TO_LOG
+    if args.out is not None:
+        if plot not in (None, NEXT_TO_LOG) and plot != args.out:
+            raise AisleError(f"--out {args.out}: --plot already names the folder {plot}")
+        plot = args.out
+    if (args.per_robot or args.robots) and plot is None:
+        flag = "--per-robot" if args.per_robot else "--robots"
+        raise AisleError(f"{flag}: only with --plot (it chooses the plots' robot lines)")
+    if plot is not None and plot != NEXT_TO_LOG:
+        _plot_dir(plot, "--out" if args.out is not None else "--plot")
+    return plot
+
+
+def _plots(
+    args: argparse.Namespace, folder: Path, episode: Episode, result: Analysis, stem: str
+) -> list[Path]:
+    """Every plot of one log, in ``folder`` or next to the log."""
+    from analysis.plots import plot_episode  # matplotlib only when a plot is asked for
+
+    where = episode.path.parent if folder == NEXT_TO_LOG else folder
+    robots = list(episode.robots) if args.per_robot else args.robots
+    return list(plot_episode(episode, result, where, stem, robots))
 
 
 def run(args: argparse.Namespace) -> int:
     """Analyse each log in turn; 2 when any could not be read, else 0."""
-    if args.plot is not None:
-        _plot_dir(args.plot)
+    folder = _plot_folder(args)
     items = expand(args.logs)
     stems = iter(unique_stems([i for i in items if isinstance(i, Path)]))
     scripted = args.json or args.csv
@@ -76,11 +132,14 @@ def run(args: argparse.Namespace) -> int:
             if results:
                 print()
             print(to_text(result))
-        if args.plot is not None:
-            from analysis.plots import plot_episode  # matplotlib only when a plot is asked for
-
-            written = plot_episode(episode, result, args.plot, stem)
-            print("plots written: " + ", ".join(str(w) for w in written), file=notes)
+        if folder is not None:
+            try:
+                written = _plots(args, folder, episode, result, stem)
+            except AisleError as err:
+                bad += 1
+                print(f"aisle: error: {err}", file=sys.stderr)
+            else:
+                print("plots written: " + ", ".join(str(w) for w in written), file=notes)
         results.append(result)
         del episode
     if args.json:

@@ -252,7 +252,9 @@ def summary(
     fleet: FleetMetrics,
     interrupted: bool,
 ) -> Message:
-    """The /aisle/summary message: every robot's and the fleet's metrics, measured live."""
+    """The /aisle/summary message: every robot's and the fleet's metrics, measured live (the
+    fleet's every FleetMetrics field, its order and deadlock figures included; None for a
+    figure the episode does not have)."""
     outcomes = []
     for r in robots:
         if r.outcome not in OUTCOMES:

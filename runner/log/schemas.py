@@ -94,6 +94,35 @@ def _robot_metrics() -> Schema:
     }
 
 
+def _fleet_metrics() -> Schema:
+    """The fleet's metrics in ``aisle.Summary``: the lifelong fleet's figures are named (a
+    log written before them lacks them); any further scalar field is allowed."""
+    count, share = ["integer"], ["number", "null"]
+    return {
+        "title": "aisle.FleetMetrics",
+        "description": "Fleet-wide figures as the runner measured them live "
+        "(planners.episode_metrics.FleetMetrics; null for a figure an episode does not "
+        "have, e.g. service times without orders)",
+        "type": "object",
+        "properties": {
+            "makespan_s": maybe_number("When the last robot arrived (the episode's length "
+                                       "when any did not), s"),
+            "deadlocks": typed(count, "Deadlock cycles, by cycle id"),
+            "orders_released": typed(count, "Orders released"),
+            "orders_done": typed(count, "Orders dropped at their drop station"),
+            "throughput_per_hour": maybe_number("orders_done * 3600 / duration_s"),
+            "service_median_s": maybe_number("Median release-to-drop time of done orders, s"),
+            "service_p95_s": maybe_number("95th percentile of the release-to-drop time, s"),
+            "utilisation": typed(share, "Time holding an order / (robots x duration)"),
+            "wait_share": typed(share, "Share of robot-ticks with an order at |v| < 0.05 m/s"),
+            "deadlock_time_s": maybe_number("Seconds in deadlock cycles, unresolved ones to "
+                                            "the end"),
+            "unresolved_deadlocks": typed(count, "Deadlock cycles never resolved"),
+        },
+        "additionalProperties": _SCALAR,
+    }  # fmt: skip
+
+
 def _summary() -> Schema:
     """``aisle.Summary``: the episode's metrics, written once at its end."""
     return object_schema(
@@ -103,11 +132,7 @@ def _summary() -> Schema:
             "timestamp": time_schema("Simulation time at the end of the episode"),
             "interrupted": typed("boolean", "Whether the run stopped before its end"),
             "robots": array_schema(_robot_metrics(), "One outcome per robot"),
-            "fleet": {
-                "type": "object",
-                "additionalProperties": _SCALAR,
-                "description": "Fleet-wide figures, e.g. makespan and success rate",
-            },
+            "fleet": _fleet_metrics(),
         },
     )
 
