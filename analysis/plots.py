@@ -225,7 +225,7 @@ def plot_speed_clearance(
     for ``robots`` only (a gap in a clearance line is a tick with nothing in range)."""
     chosen = chosen_robots(episode, robots)
     fig, (top, middle, bottom) = plt.subplots(
-        3, 1, figsize=(10.0, 8.0), sharex=True, gridspec_kw={"height_ratios": [3, 3, 2]}
+        3, 1, figsize=(12.0, 8.0), sharex=True, gridspec_kw={"height_ratios": [3, 3, 2]}
     )
     speed, clearance, counts = speed_band(episode), clearance_band(episode), fleet_counts(episode)
     _band(top, speed, _BAND, "speed")
@@ -244,7 +244,7 @@ def plot_speed_clearance(
                   fontsize=9)  # fmt: skip
     for ax in (top, middle, bottom):
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=4, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     return _save(fig, out)
 
 

@@ -157,7 +157,7 @@ def test_plots_are_written_from_the_log_alone(episodes, tmp_path, capsys) -> Non
     status, out, _ = aisle(capsys, "analyse", str(path), "--plot", str(plots))
     assert status == 0 and "plots written" in out
     written = sorted(p.name for p in plots.iterdir())
-    assert written == ["copied-speed-clearance.png", "copied-trajectories.png"]
+    assert written == ["copied-speed-clearance.png", "copied-trajectories.png", "copied-waits.png"]
     for p in plots.iterdir():
         data = p.read_bytes()
         assert data.startswith(PNG) and len(data) > 10_000

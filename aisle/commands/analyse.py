@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "goes. Exit 0, or 2 when any log could not be read (the others are still reported)."
         ),
     )
-    p.add_argument("logs", nargs="+", metavar="LOG", help="episode log (.mcap) or folder of logs")
+    p.add_argument("logs", nargs="*", metavar="LOG", help="episode log (.mcap) or folder of logs")
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument(
         "--json",
@@ -114,6 +114,8 @@ def _plots(
 def run(args: argparse.Namespace) -> int:
     """Analyse each log in turn; 2 when any could not be read, else 0."""
     folder = _plot_folder(args)
+    if not args.logs:
+        raise AisleError("aisle analyse: the following arguments are required: LOG")
     items = expand(args.logs)
     stems = iter(unique_stems([i for i in items if isinstance(i, Path)]))
     scripted = args.json or args.csv
