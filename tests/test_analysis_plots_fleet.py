@@ -166,15 +166,20 @@ def test_aisle_analyse_plots_a_large_fleet(big_shift, tmp_path, capsys) -> None:
     assert status == 0
 
 
-def test_plots_go_next_to_the_log_without_a_folder(tmp_path, capsys) -> None:
-    path = tmp_path / "left.mcap"
+def test_plots_go_next_to_the_log_without_a_folder(tmp_path, capsys, monkeypatch) -> None:
+    path = tmp_path / "logs" / "left.mcap"
+    path.parent.mkdir()
     write_left_robot(path)
     status, out, _ = aisle(capsys, "analyse", "--plot", str(path), "--per-robot")
     assert status == 0
-    assert sorted(p.name for p in tmp_path.glob("*.png")) == [
-        "left-speed-clearance.png", "left-trajectories.png", "left-waits.png",
-    ]  # fmt: skip
-    assert str(tmp_path / "left-waits.png") in out
+    pngs = ["left-speed-clearance.png", "left-trajectories.png", "left-waits.png"]
+    assert sorted(p.name for p in path.parent.glob("*.png")) == pngs
+    assert str(path.parent / "left-waits.png") in out
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    assert aisle(capsys, "analyse", str(path), "--plot", ".")[0] == 0  # "." is a folder
+    assert sorted(p.name for p in here.glob("*.png")) == pngs
 
 
 @pytest.mark.parametrize(

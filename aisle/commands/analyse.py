@@ -59,8 +59,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-#: --plot without a folder: the PNGs go next to each log.
-NEXT_TO_LOG = Path("")
+#: The value of a bare --plot (not a string, so argparse keeps it): PNGs next to each log.
+NEXT_TO_LOG = True
 
 
 def robot_list(text: str) -> list[str]:
@@ -81,39 +81,40 @@ def _plot_dir(folder: Path, flag: str) -> None:
         raise AisleError(f"{flag} {folder}: not a folder")
 
 
-def _plot_folder(args: argparse.Namespace) -> Path | None:
-    """Where plots go: --out, the --plot folder, NEXT_TO_LOG, or None for no plots. A log
-    file given right after a bare --plot is a log, not the folder."""
-    plot: Path | None = args.plot
-    if plot is not None and plot != NEXT_TO_LOG and (plot.suffix == ".mcap" or plot.is_file()):
+def _plot_folder(args: argparse.Namespace) -> tuple[bool, Path | None]:
+    """Whether to plot, and where: --out or the --plot folder, None for next to each log. A
+    log file given right after a bare --plot is a log, not the folder."""
+    plot: Path | bool | None = args.plot
+    if isinstance(plot, Path) and (plot.suffix == ".mcap" or plot.is_file()):
         args.logs.insert(0, str(plot))
         plot = NEXT_TO_LOG
     if args.out is not None:
-        if plot not in (None, NEXT_TO_LOG) and plot != args.out:
+        if isinstance(plot, Path) and plot != args.out:
             raise AisleError(f"--out {args.out}: --plot already names the folder {plot}")
         plot = args.out
     if (args.per_robot or args.robots) and plot is None:
         flag = "--per-robot" if args.per_robot else "--robots"
         raise AisleError(f"{flag}: only with --plot (it chooses the plots' robot lines)")
-    if plot is not None and plot != NEXT_TO_LOG:
+    if isinstance(plot, Path):
         _plot_dir(plot, "--out" if args.out is not None else "--plot")
-    return plot
+        return True, plot
+    return plot is not None, None
 
 
 def _plots(
-    args: argparse.Namespace, folder: Path, episode: Episode, result: Analysis, stem: str
+    args: argparse.Namespace, folder: Path | None, episode: Episode, result: Analysis, stem: str
 ) -> list[Path]:
-    """Every plot of one log, in ``folder`` or next to the log."""
+    """Every plot of one log, in ``folder`` or (None) next to the log."""
     from analysis.plots import plot_episode  # matplotlib only when a plot is asked for
 
-    where = episode.path.parent if folder == NEXT_TO_LOG else folder
+    where = episode.path.parent if folder is None else folder
     robots = list(episode.robots) if args.per_robot else args.robots
     return list(plot_episode(episode, result, where, stem, robots))
 
 
 def run(args: argparse.Namespace) -> int:
     """Analyse each log in turn; 2 when any could not be read, else 0."""
-    folder = _plot_folder(args)
+    plotting, folder = _plot_folder(args)
     if not args.logs:
         raise AisleError("aisle analyse: the following arguments are required: LOG")
     items = expand(args.logs)
@@ -134,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
             if results:
                 print()
             print(to_text(result))
-        if folder is not None:
+        if plotting:
             try:
                 written = _plots(args, folder, episode, result, stem)
             except AisleError as err:
