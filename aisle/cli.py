@@ -7,7 +7,17 @@ import os
 import sys
 from collections.abc import Sequence
 
-from aisle.commands import analyse, compare, local, plan, planners, run, validate, world
+from aisle.commands import (
+    analyse,
+    compare,
+    fleet_ideal,
+    local,
+    plan,
+    planners,
+    run,
+    validate,
+    world,
+)
 from worlds.errors import AisleError
 
 EXIT_USAGE = 2
@@ -29,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand."""
     parser = _Parser(prog="aisle", description="Aisle: a testbed for warehouse robot fleets.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for command in (plan, validate, world, local, run, analyse, compare, planners):
+    for command in (plan, validate, world, local, run, fleet_ideal, analyse, compare, planners):
         command.add_parser(sub)
     return parser
 

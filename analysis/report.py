@@ -172,13 +172,20 @@ def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
     """The fleet's figures on one line, and the orders' on a second when the episode had
     an order stream; ``with_rate`` adds the share of robots that arrived."""
     rate = f" ({100 * f.arrival_rate:.0f}%)" if with_rate else ""
+    if f.lifelong:
+        line = (
+            f"fleet: {f.robots} robots over {f.duration_s:.0f} s, {f.tasks_done} stops, "
+            f"{f.collisions} collisions, {deadlock_text(f)}, {f.interventions} safety "
+            "interventions"
+        )
+        return line + "\n" + orders_line(f)
     line = (
         f"fleet: {f.arrived}/{f.robots} arrived{rate}, makespan {f.makespan_s:.2f} s, "
         f"sum of costs {f.sum_of_costs_s:.2f} s, {f.tasks_done} tasks "
         f"({f.tasks_per_hour:.0f}/h), {f.collisions} collisions, {deadlock_text(f)}, "
         f"{f.interventions} safety interventions"
     )
-    return line + "\n" + orders_line(f) if f.lifelong else line
+    return line
 
 
 def planner_label(planners: dict[str, Any]) -> str:

@@ -93,7 +93,12 @@ class EpisodeResult:
 
     @property
     def success(self) -> bool:
-        """True when every robot reached all its goals without a collision."""
+        """True when every robot reached all its goals without a collision; in a lifelong
+        episode, when every robot worked to the end of the shift without one and no
+        deadlock was left unresolved."""
+        if self.fleet.lifelong:
+            ok = all(r.outcome == Outcome.SHIFT_END and r.collisions == 0 for r in self.robots)
+            return ok and not self.fleet.unresolved_deadlocks
         return all(r.arrived for r in self.robots)
 
 
@@ -222,9 +227,10 @@ def _metrics(s: RobotState, stack: PlannerStack, samples: list[Sample], t: float
 
 
 def _episode_events(env: FleetEnv, stack: PlannerStack) -> list[RobotEvent]:
-    """Every event of the episode as the log holds it: each robot's, from the environment
-    and from its pilot."""
-    return [e for s in env.states for e in (*s.events, *stack.pilots[s.id].events)]
+    """Every event of the episode as the log holds it: the fleet's (orders released), then
+    each robot's, from the environment and from its pilot."""
+    robots = [e for s in env.states for e in (*s.events, *stack.pilots[s.id].events)]
+    return [*env.fleet_events, *robots]
 
 
 def robot_ticks(robot: str, samples: Sequence[Sample]) -> RobotTicks:

@@ -20,7 +20,9 @@ RADIUS = 0.3
 def roadmap():
     world = load("warehouse_small")
     sc = world.scenario
-    return build_roadmap(world.inflated_grid(RADIUS + PLACE_MARGIN), sc.floor.size, sc.stations, RADIUS)
+    return build_roadmap(
+        world.inflated_grid(RADIUS + PLACE_MARGIN), sc.floor.size, sc.stations, RADIUS
+    )
 
 
 class Goals:
@@ -66,7 +68,7 @@ def test_robots_never_share_a_place_and_move_one_lane_at_a_time(roadmap, seed, n
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_dense_lifelong_fleet_keeps_reaching_goals(roadmap, seed) -> None:
     n = 60  # about one robot per six places
-    result, goals, _ = _run(roadmap, n, seed, 400)
+    _result, goals, _ = _run(roadmap, n, seed, 400)
     assert goals.reached.min() >= 1, "a robot never reached a goal"
     assert goals.reached.sum() >= 3 * n
 

@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from runner.scenarios import catalog, load
-from worlds.scenario import Floor, OrderSpec, ShelfSize, WarehouseSpec
+from worlds.scenario import DEFAULT_COORDINATION, Floor, OrderSpec, ShelfSize, WarehouseSpec
 from worlds.scenario_checks import load_world
 from worlds.scenario_fields import ScenarioError
 from worlds.scenario_generated import SPREAD_GAP, generated_ids
@@ -99,7 +99,7 @@ def test_defaults_and_named_stations(tmp_path):
     )
     sc = world_of(tmp_path, text).scenario
     assert sc.orders == OrderSpec(None, 40, ("pick_2", "pick_4"), ("drop_1",))
-    assert (sc.assign, sc.coordination) == ("nearest-idle", "pibt")
+    assert (sc.assign, sc.coordination) == ("nearest-idle", DEFAULT_COORDINATION)
     assert sc.fleet is not None and (sc.fleet.spec, sc.fleet.start) == ("diffbot", "spread")
 
 
@@ -277,7 +277,7 @@ def test_warehouse_shift_loads_with_eighty_robots():
     sc = load("warehouse_shift").scenario
     assert len(sc.robots) == 80 and all(not r.tasks for r in sc.robots)
     assert sc.orders is not None and sc.orders.rate_per_hour == 6000
-    assert (sc.coordination, sc.assign, sc.episode.on_done) == ("pibt", "nearest-idle", "park")
+    assert (sc.coordination, sc.assign, sc.episode.on_done) == ("right-of-way", "nearest-idle", "park")
     assert sc.episode.max_time == 1800 and sc.floor.size == (60.0, 40.0)
     assert sum(s.kind == "park" for s in sc.stations) == 20
     assert {m.kind for m in sc.moving} == {"person", "forklift"} and len(sc.moving) == 4

@@ -71,7 +71,7 @@ def test_a_robot_with_work_that_does_not_move_is_reported_and_its_recovery_too()
         events += watch.update(k * 0.5, np.array([-1, -1]), ["none"] * 2, xy, busy)
     stuck = [e for e in events if e.kind == EventKind.NO_PROGRESS]
     assert [e.robot for e in stuck] == [0]
-    moved = xy + [[1.0, 0.0], [0.0, 0.0]]
+    moved = [*xy, [1.0, 0.0], [0.0, 0.0]]
     out = watch.update(30.0, np.array([-1, -1]), ["none"] * 2, moved, busy)
     assert [e.kind for e in out] == [EventKind.PROGRESS_RESUMED]
     assert out[0].detail["duration_s"] == 30.0

@@ -12,6 +12,7 @@ global search plans routes on it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -136,7 +137,7 @@ def lattice_lines(
     lines: list[float] = []
     first, last = anchors[0], anchors[-1]
     lines.extend(first - k * widest for k in range(int((first - low) // widest), 0, -1))
-    for a, b in zip(anchors, anchors[1:], strict=False):
+    for a, b in itertools.pairwise(anchors):
         gap = b - a
         steps = max(1, min(math.ceil(gap / widest - 1e-9), math.floor(gap / narrowest + 1e-9)))
         lines.extend(a + (b - a) * k / steps for k in range(steps))

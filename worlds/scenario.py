@@ -155,7 +155,7 @@ ON_DONE: tuple[str, ...] = ("stay", "leave", "park")
 #: How robots of a fleet are coordinated (see planners.coordination): they meet as
 #: obstacles (``none``), the pairwise ``right-of-way`` rule, or ``pibt`` on the roadmap.
 COORDINATORS: tuple[str, ...] = ("none", "right-of-way", "pibt")
-DEFAULT_COORDINATION = "pibt"
+DEFAULT_COORDINATION = "right-of-way"
 #: How orders go to robots: to the idle robot nearest the pick station by grid distance.
 ASSIGNERS: tuple[str, ...] = ("nearest-idle",)
 

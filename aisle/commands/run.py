@@ -13,13 +13,17 @@ from typing import Any, TextIO
 
 from aisle.arg_types import InRange, check_writable, episode_seconds, seed_number
 from analysis.report import RUN_COLUMNS, fleet_line, plain, robot_table
+from planners.coordination.shift_ideal import ShiftIdeal
 from planners.local_registry import local_planner_names
 from planners.registry import planner_names
 from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
+from runner.ideal import fleet_ideal
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 from worlds.limits import MAX_EPISODE_S, MAX_SEED, MIN_EPISODE_S
 from worlds.overrides import SET_HELP, logged_text, parse_assignments
+from worlds.scenario import COORDINATORS
+from worlds.world import World
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
@@ -78,6 +82,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "contact), to study a planner's raw behaviour",
     )
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help=SET_HELP, default=None)
+    p.add_argument(
+        "--coordination",
+        choices=COORDINATORS,
+        help="how the fleet's robots are coordinated (the same as --set coordination=NAME)",
+    )
+    p.add_argument(
+        "--no-ideal",
+        dest="ideal",
+        action="store_false",
+        help="do not compute the roadmap's ideal throughput of a lifelong episode",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument(
@@ -157,11 +172,26 @@ def _progress_printer(stream: TextIO, every: float) -> tuple[Callable[[Progress]
     return show, live
 
 
+def _ideal(world: World, seed: int, result: EpisodeResult) -> ShiftIdeal:
+    """The roadmap's ideal over the same sim time, orders and seed."""
+    return fleet_ideal(world, seed, max(result.sim_time, MIN_EPISODE_S))
+
+
+def _share(result: EpisodeResult, ideal: ShiftIdeal) -> float:
+    """The run's throughput as a share of the roadmap's ideal (0 when the ideal is 0)."""
+    best = ideal.throughput_per_hour
+    return result.fleet.throughput_per_hour / best if best > 0 else 0.0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the episode; 0 when every robot arrived without a collision, 1 otherwise."""
     global_name, local_name = split_planners(args.planner)
     path = resolve(args.scenario)
-    world = load(path, parse_assignments(args.set))
+    sets = [
+        *(args.set or []),
+        *([f"coordination={args.coordination}"] if args.coordination else []),
+    ]
+    world = load(path, parse_assignments(sets))
     seed = world.scenario.seed if args.seed is None else args.seed
     out = args.out or Path("logs") / f"{world.scenario.name}-seed{seed}.mcap"
     check_writable(out, "--out")
@@ -179,12 +209,20 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         every = args.progress_every if args.progress_every else 10.0
         progress, live = _progress_printer(sys.stderr, every)
-    text = logged_text(Path(path).read_text(encoding="utf-8"), args.set or [])
+    text = logged_text(Path(path).read_text(encoding="utf-8"), sets)
     result = run_episode(world, options, out, text, progress)
     if live:
         sys.stderr.write("\n")
+    ideal = _ideal(world, seed, result) if result.fleet.lifelong and args.ideal else None
     if args.json:
-        json.dump(result_json(result), sys.stdout, indent=2)
+        out = result_json(result)
+        if ideal is not None:
+            out["ideal"] = {
+                "throughput_per_hour": ideal.throughput_per_hour,
+                "orders_done": ideal.orders_done,
+                "share": _share(result, ideal),
+            }
+        json.dump(plain(out), sys.stdout, indent=2)
         print()
     else:
         speed = result.sim_time / result.wall_s if result.wall_s > 0 else math.inf
@@ -194,6 +232,11 @@ def run(args: argparse.Namespace) -> int:
             + (", interrupted" if result.interrupted else "")
         )
         print(result_table(result))
+        if ideal is not None:
+            print(
+                f"roadmap ideal (aisle fleet-ideal): {ideal.throughput_per_hour:.0f}/h; this "
+                f"fleet served {100 * _share(result, ideal):.0f}% of it"
+            )
         print(f"log written to {out} ({result.messages} messages)")
         print(f"open it in Foxglove, or: aisle analyse {out} --plot logs")
     if result.interrupted:

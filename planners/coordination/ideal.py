@@ -63,7 +63,9 @@ def run_lockstep(
             if target >= 0:
                 xy[i] = roadmap.centres[target]
         counts = np.bincount(
-            np.concatenate([np.asarray(h, dtype=np.int64) for h in holds.held] or [np.zeros(0, np.int64)]),
+            np.concatenate(
+                [np.asarray(h, dtype=np.int64) for h in holds.held] or [np.zeros(0, np.int64)]
+            ),
             minlength=roadmap.size,
         )
         most = max(most, int(counts.max(initial=0)))

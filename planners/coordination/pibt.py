@@ -17,6 +17,7 @@ lane on no cycle, where PIBT's guarantee fails) are entered by one robot at a ti
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -243,11 +244,13 @@ class PibtCoordinator:
         if u in route or u == goal:
             return route
         cu, cg = self.roadmap.cells[u], self.roadmap.cells[goal]
-        result = self._planner.plan(self._lattice, (int(cu[0]), int(cu[1])), (int(cg[0]), int(cg[1])))
+        result = self._planner.plan(
+            self._lattice, (int(cu[0]), int(cu[1])), (int(cg[0]), int(cg[1]))
+        )
         route = {}
         if result.ok:
             places = [self.roadmap.place_at((int(c[0]), int(c[1]))) for c in result.cells]
-            route = {p: q for p, q in zip(places, places[1:], strict=False)}
+            route = {p: q for p, q in itertools.pairwise(places)}
         self.routes[a] = route
         return route
 

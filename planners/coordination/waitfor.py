@@ -126,18 +126,23 @@ class DeadlockWatch:
         for i in np.nonzero(reset)[0]:
             since = self._stuck_since.pop(int(i), None)
             if since is not None:
-                events.append(WatchEvent(EventKind.PROGRESS_RESUMED, int(i), {"duration_s": t - since}))
+                events.append(
+                    WatchEvent(EventKind.PROGRESS_RESUMED, int(i), {"duration_s": t - since})
+                )
         self._anchor[reset] = xy[reset]
         self._anchor_t[reset] = t
         late = ~reset & (t - self._anchor_t >= self.no_progress_s - 1e-9)
         for i in np.nonzero(late)[0]:
             if int(i) not in self._stuck_since:
                 self._stuck_since[int(i)] = float(self._anchor_t[i])
-                detail = {"threshold_s": self.no_progress_s, "x": float(xy[i, 0]), "y": float(xy[i, 1])}
+                detail = {
+                    "threshold_s": self.no_progress_s,
+                    "x": float(xy[i, 0]),
+                    "y": float(xy[i, 1]),
+                }
                 events.append(WatchEvent(EventKind.NO_PROGRESS, int(i), detail))
         return events
 
     def unresolved(self) -> int:
         """Deadlocks still open."""
         return sum(c.reported for c in self._open.values())
-

@@ -24,14 +24,14 @@ from typing import Any
 import numpy as np
 
 from planners import grid_search, safety, smoothing
+from planners.coordination import Coordinator, FleetView, make_coordinator
+from planners.coordination.base import NOBODY
+from planners.coordination.waitfor import DeadlockWatch
 from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import STOP, Command
 from planners.outcomes import EventKind
 from planners.registry import make_planner
 from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
-from planners.coordination import Coordinator, FleetView, make_coordinator
-from planners.coordination.base import NOBODY
-from planners.coordination.waitfor import DeadlockWatch
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
 from runner.env import FleetEnv
@@ -141,7 +141,9 @@ class PlannerStack:
         self._radii = np.array([p.spec.radius for p in self.pilots.values()])
         self._accels = np.array([p.spec.max_accel for p in self.pilots.values()])
         self._index = {rid: i for i, rid in enumerate(self.ids)}
-        self.roadmap = fleet_roadmap(env.world, self._radii) if self.coordination == "pibt" else None
+        self.roadmap = (
+            fleet_roadmap(env.world, self._radii) if self.coordination == "pibt" else None
+        )
         self.coordinator: Coordinator = make_coordinator(
             self.coordination, env.dt, self.roadmap, coordinator_generator(sc.seed)
         )
