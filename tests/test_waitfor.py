@@ -39,7 +39,7 @@ def test_a_lasting_cycle_is_reported_once_then_resolved_with_its_duration() -> N
     events = []
     for k in range(40):
         t = k * 0.05
-        events += watch.update(t, loop, ["pibt"] * 3, xy + [[k * 0.01, 0]] * 3, busy)
+        events += watch.update(t, loop, ["pibt"] * 3, xy + np.array([[k * 0.01, 0.0]] * 3), busy)
     found = [e for e in events if e.kind == EventKind.DEADLOCK]
     assert {e.robot for e in found} == {0, 1}
     assert found[0].detail["members"] == "a,b"
@@ -71,7 +71,7 @@ def test_a_robot_with_work_that_does_not_move_is_reported_and_its_recovery_too()
         events += watch.update(k * 0.5, np.array([-1, -1]), ["none"] * 2, xy, busy)
     stuck = [e for e in events if e.kind == EventKind.NO_PROGRESS]
     assert [e.robot for e in stuck] == [0]
-    moved = [*xy, [1.0, 0.0], [0.0, 0.0]]
+    moved = xy + np.array([[1.0, 0.0], [0.0, 0.0]])
     out = watch.update(30.0, np.array([-1, -1]), ["none"] * 2, moved, busy)
     assert [e.kind for e in out] == [EventKind.PROGRESS_RESUMED]
     assert out[0].detail["duration_s"] == 30.0

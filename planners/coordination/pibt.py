@@ -40,7 +40,7 @@ class PibtParams:
 
     #: A robot is ready for its next place within its braking distance plus this (m) of
     #: the last place it is cleared to.
-    ready_margin: float = 0.3
+    ready_margin: float = 0.7
     #: A place behind a robot is freed once a robot entering it would keep this surface
     #: gap (m) to it.
     release_gap: float = 0.05
