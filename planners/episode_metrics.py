@@ -105,11 +105,18 @@ def robot_metrics(
         for kind, detail in events
         if kind in ("annealing_escaped", "annealing_failed")
     )
+    done, total = len(task_times), tasks_total
+    assigned = kinds.count(EventKind.ORDER_ASSIGNED)
+    if assigned:
+        # A robot working orders: its tasks are the picks and drops of the orders it got
+        # (its trips to park, and the idle spells between, are no tasks).
+        done = kinds.count(EventKind.ORDER_PICKED) + kinds.count(EventKind.ORDER_DONE)
+        total = 2 * assigned
     return RobotMetrics(
         robot=robot,
         outcome=outcome,
-        tasks_done=len(task_times),
-        tasks_total=tasks_total,
+        tasks_done=done,
+        tasks_total=total,
         length_m=path_length(xy),
         turns=trajectory_turns(xy),
         smoothness=smoothness(xy) if len(xy) >= 2 else 1.0,

@@ -222,7 +222,8 @@ def _metrics(s: RobotState, stack: PlannerStack, samples: list[Sample], t: float
     events = sorted([*s.events, *stack.pilots[s.id].events], key=lambda e: e.time)
     return robot_metrics(
         s.id, s.status, xy, s.end_time if s.end_time is not None else t, s.task_times,
-        len(s.tasks), np.asarray(gaps)[keep], [(e.kind, e.detail) for e in events],
+        0 if s.lifelong else len(s.tasks), np.asarray(gaps)[keep],
+        [(e.kind, e.detail) for e in events],
     )  # fmt: skip
 
 

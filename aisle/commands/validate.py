@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from runner.roadmap_check import roadmap_notes
 from runner.scenarios import load, resolve
 from worlds.overrides import SET_HELP, parse_assignments
 from worlds.scenario_fields import ScenarioError
@@ -49,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
             f"{resolve(file)}: ok ({len(sc.robots)} robots, {len(sc.obstacles)} obstacles, "
             f"{len(sc.stations)} stations, {len(sc.moving)} moving)"
         )
+        for note in roadmap_notes(world):
+            print(f"{resolve(file)}: note: {note}")
     if bad:
         print(f"aisle: {bad} of {len(args.files)} scenario files have problems", file=sys.stderr)
         return EXIT_PROBLEMS
