@@ -59,6 +59,7 @@ def to_json(a: Analysis) -> dict[str, Any]:
             "robots": robots,
             "fleet": asdict(a.fleet),
             "live_summary_agrees": agrees,
+            "live_summary_differences": list(a.live_differences or ()),
         }
     )
 
@@ -168,6 +169,10 @@ def orders_line(f: FleetMetrics) -> str:
     )
 
 
+#: A note lists this many of the live summary's differences (a fleet can have hundreds).
+NOTE_ITEMS = 6
+
+
 def fleet_line(f: FleetMetrics, with_rate: bool = True) -> str:
     """The fleet's figures on one line, and the orders' on a second when the episode had
     an order stream; ``with_rate`` adds the share of robots that arrived."""
@@ -227,8 +232,10 @@ def to_text(a: Analysis) -> str:
     lines.append(render_table(head2, rows2, left=2))
     lines.append(fleet_line(a.fleet))
     if a.live_differences:
+        shown, more = a.live_differences[:NOTE_ITEMS], len(a.live_differences) - NOTE_ITEMS
         lines.append(
             "note: the log's live summary differs from these figures: "
-            + "; ".join(a.live_differences)
+            + "; ".join(shown)
+            + (f"; and {more} more (all in --json)" if more > 0 else "")
         )
     return "\n".join(lines)

@@ -28,9 +28,13 @@ class LockstepResult:
 
 
 def hop_seconds(roadmap: Roadmap, speed: float) -> float:
-    """One hop of the lockstep: the widest place spacing at ``speed`` (m/s)."""
-    spans = [np.diff(roadmap.xs).max(initial=0.0), np.diff(roadmap.ys).max(initial=0.0)]
-    return float(max(spans)) / speed
+    """One hop of the lockstep: the median lane's length at ``speed`` (m/s)."""
+    a, d = np.nonzero(roadmap.neighbours >= 0)
+    if len(a) == 0:
+        return 0.0
+    b = roadmap.neighbours[a, d]
+    lengths = np.hypot(*(roadmap.centres[a] - roadmap.centres[b]).T)
+    return float(np.median(lengths)) / speed
 
 
 def run_lockstep(
