@@ -9,6 +9,7 @@ enter a place only after the robot before you has left it).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,10 +66,11 @@ class Holds:
         """Free the places behind the robot that it has driven past and is at least
         ``clear`` (m, centre to centre) away from."""
         h, c = self.held[robot], self.roadmap.centres
+        x, y = float(xy[0]), float(xy[1])
         while len(h) > 1:
-            first, second = c[h[0]], c[h[1]]
-            past = np.hypot(*(xy - second)) < np.hypot(*(first - second))
-            if not (past and np.hypot(*(xy - first)) >= clear):
+            (ax, ay), (bx, by) = c[h[0]].tolist(), c[h[1]].tolist()
+            past = math.hypot(x - bx, y - by) < math.hypot(ax - bx, ay - by)
+            if not (past and math.hypot(x - ax, y - ay) >= clear):
                 break
             self.holder[h.pop(0)] = FREE
 

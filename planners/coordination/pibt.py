@@ -92,6 +92,8 @@ class PibtCoordinator:
             if place >= 0:
                 self.holds.grant(int(i), int(place))
         self._given = np.full(n, -1, dtype=np.int64)
+        self._known = np.zeros(n, dtype=bool)
+        self._goals = np.full((n, 2), np.nan)
         self._clear = view.radius + float(view.radius.max(initial=0.0)) + self.params.release_gap
 
     # ----------------------------------------------------------------- one tick
@@ -101,7 +103,7 @@ class PibtCoordinator:
         for i in range(n):
             if not view.on_floor[i]:
                 holds.release_all(i)
-            elif holds.held[i]:
+            elif len(holds.held[i]) > 1:
                 holds.release_behind(i, view.xy[i], float(self._clear[i]))
         self._update_goals(view)
         target = np.array([holds.target(i) for i in range(n)], dtype=np.int64)
@@ -111,9 +113,11 @@ class PibtCoordinator:
 
     def _update_goals(self, view: FleetView) -> None:
         """Each robot's goal place; a new goal restarts its priority and its route."""
-        for i in range(view.count):
-            g = view.goals[i]
-            place = self._goal_for(g) if np.all(np.isfinite(g)) else -1
+        known = np.isfinite(view.goals).all(axis=1)
+        same = (known == self._known) & (~known | (view.goals == self._goals).all(axis=1))
+        self._known, self._goals = known, view.goals.copy()
+        for i in np.nonzero(~same)[0]:
+            place = self._goal_for(view.goals[i]) if known[i] else -1
             if place != self.goal_place[i]:
                 self.goal_place[i] = place
                 self.since[i] = view.time
@@ -166,13 +170,20 @@ class PibtCoordinator:
         if len(view.movers) == 0 or self.roadmap.size == 0:
             return out
         r = float(view.radius.max(initial=0.0))
-        c = self.roadmap.centres
+        rm = self.roadmap
         ahead = np.linspace(0.0, self.params.mover_ahead, 4)
         for x, y, yaw, radius in view.movers:
             px = x + ahead * np.cos(yaw)
             py = y + ahead * np.sin(yaw)
+            reach = r + radius + self.params.mover_gap
+            # Only the places in the box round the mover's walk can be that close.
+            i0, i1 = np.searchsorted(rm.xs, [px.min() - reach, px.max() + reach])
+            j0, j1 = np.searchsorted(rm.ys, [py.min() - reach, py.max() + reach])
+            ids = rm.ids[j0:j1, i0:i1].ravel()
+            ids = ids[ids >= 0]
+            c = rm.centres[ids]
             d = np.hypot(c[:, None, 0] - px[None], c[:, None, 1] - py[None]).min(axis=1)
-            out |= d < r + radius + self.params.mover_gap
+            out[ids[d < reach]] = True
         return out
 
     def _zone_owners(self) -> dict[int, int]:
