@@ -11,6 +11,12 @@ from runner.policy.stack import fleet_roadmap
 from worlds.roadmap import ON_PLACE, dead_ends
 from worlds.world import World
 
+#: The note for a floor where PIBT cannot run at all (`aisle run` refuses it).
+EMPTY = (
+    "coordination: pibt cannot run here: no place on the floor fits a robot with 0.15 m to "
+    "spare on each side; use right-of-way or none"
+)
+
 
 def roadmap_notes(world: World) -> list[str]:
     """One line per thing a PIBT user should know of this world's roadmap (none for other
@@ -19,6 +25,8 @@ def roadmap_notes(world: World) -> list[str]:
     if sc.coordination != "pibt" or len(sc.robots) < 2:
         return []
     roadmap = fleet_roadmap(world, np.array([get_spec(r.spec).radius for r in sc.robots]))
+    if roadmap.size == 0:
+        return [EMPTY]
     notes = []
     zone = dead_ends(roadmap.neighbours)
     stuck_in = sorted(n for n, p in roadmap.station_places.items() if zone[p] >= 0)

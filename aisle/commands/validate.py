@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from runner.roadmap_check import roadmap_notes
+from runner.roadmap_check import EMPTY, roadmap_notes
 from runner.scenarios import load, resolve
 from worlds.overrides import SET_HELP, parse_assignments
 from worlds.scenario_fields import ScenarioError
@@ -46,11 +46,16 @@ def run(args: argparse.Namespace) -> int:
                 print(problem)
             continue
         sc = world.scenario
+        notes = roadmap_notes(world)
+        if EMPTY in notes:
+            bad += 1
+            print(f"{resolve(file)}: {EMPTY}")
+            continue
         print(
             f"{resolve(file)}: ok ({len(sc.robots)} robots, {len(sc.obstacles)} obstacles, "
             f"{len(sc.stations)} stations, {len(sc.moving)} moving)"
         )
-        for note in roadmap_notes(world):
+        for note in notes:
             print(f"{resolve(file)}: note: {note}")
     if bad:
         print(f"aisle: {bad} of {len(args.files)} scenario files have problems", file=sys.stderr)

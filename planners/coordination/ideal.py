@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.coordination.base import Coordinator, FleetView
+from planners.coordination.base import FleetView
+from planners.coordination.pibt import PibtCoordinator
 from worlds.roadmap import Roadmap
 
 #: Goals for the robots at a step: (time, positions (N, 2)) -> ((N, 2) goals, NaN for
@@ -39,7 +40,7 @@ def hop_seconds(roadmap: Roadmap, speed: float) -> float:
 
 def run_lockstep(
     roadmap: Roadmap,
-    coordinator: Coordinator,
+    coordinator: PibtCoordinator,
     starts: np.ndarray,
     goals: GoalSource,
     steps: int,
@@ -61,7 +62,7 @@ def run_lockstep(
         if k == 0:
             coordinator.reset(view)
         coordinator.step(view)
-        holds = coordinator.holds  # type: ignore[attr-defined]
+        holds = coordinator.holds
         for i in range(n):
             target = holds.target(i)
             if target >= 0:

@@ -10,9 +10,13 @@ roadmap whose lanes all lie on cycles.
 Robots drive continuously, so a step is taken only by the robots that are *ready*: within
 their braking distance of the last place they are cleared to. The rest hold their places and
 cannot be pushed. A robot is cleared into a place only once that place is free (see
-:mod:`planners.coordination.holds`), and a push never closes a cycle (no rotations), so no
-robot waits for one that waits for it: execution cannot deadlock. Dead ends (places beyond a
-lane on no cycle, where PIBT's guarantee fails) are entered by one robot at a time.
+:mod:`planners.coordination.holds`) and a push never closes a cycle (no rotations), so a
+clearance never waits on a ring of clearances: robots on the roadmap cannot meet. That does
+not make waiting cycle-free: two robots that each want the other's place while every way
+round is taken both stay, until priorities or their neighbours change. The wait-for graph
+(:mod:`planners.coordination.waitfor`) reports such standoffs, and on warehouse_shift some
+are still open when an episode ends. Dead ends (places beyond a lane on no cycle, where
+PIBT's guarantee fails) are entered by one robot at a time.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 from planners.coordination.base import CoordinationStep, FleetView
 from planners.coordination.holds import FREE, Holds
 from planners.registry import make_planner
+from worlds.errors import AisleError
 from worlds.roadmap import Roadmap, dead_ends
 
 #: A robot slower than this (m/s) stands still: it may turn back.
@@ -60,6 +65,10 @@ class PibtParams:
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
 
 
+class EmptyRoadmapError(AisleError):
+    """PIBT was asked for on a floor without a single place for a robot."""
+
+
 class PibtCoordinator:
     """PIBT over the roadmap for one episode's robots."""
 
@@ -69,6 +78,11 @@ class PibtCoordinator:
         self, roadmap: Roadmap, rng: np.random.Generator, params: PibtParams | None = None
     ) -> None:
         """The roadmap robots move on; ``rng`` breaks ties between equal priorities."""
+        if roadmap.size == 0:
+            raise EmptyRoadmapError(
+                "coordination: pibt: the floor has no place a robot fits on (aisles narrower "
+                "than two robot radii plus 0.3 m); use right-of-way or none"
+            )
         self.roadmap = roadmap
         self.params = params or PibtParams()
         self.rng = rng

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from planners import grid_search, safety, smoothing
-from planners.coordination import Coordinator, FleetView, make_coordinator
+from planners.coordination import CoordinationStep, Coordinator, FleetView, make_coordinator
 from planners.coordination.base import NOBODY
 from planners.coordination.waitfor import DeadlockWatch
 from planners.local_registry import make_local_planner, warm_up_local_planner
@@ -277,7 +277,7 @@ class PlannerStack:
             active, fleet[:, 5] > 0, goals, busy, movers,
         )  # fmt: skip
 
-    def _coordinate(self, view: FleetView) -> Any:
+    def _coordinate(self, view: FleetView) -> CoordinationStep:
         """The coordinator's decisions this tick; new corridors go to their pilots."""
         c0 = time.perf_counter()
         if not self._started:
@@ -304,10 +304,7 @@ class PlannerStack:
 
     def _others(self, i: int, fleet: np.ndarray) -> np.ndarray:
         """(K, 3) the other robots on the floor within :data:`NEIGHBOUR_RANGE` as discs."""
-        d = np.hypot(fleet[:, 0] - fleet[i, 0], fleet[:, 1] - fleet[i, 1])
-        near = (d <= NEIGHBOUR_RANGE) & (fleet[:, 5] > 0)
-        near[i] = False
-        return fleet[near][:, [0, 1, 4]]
+        return fleet[_near(i, fleet)][:, [0, 1, 4]]
 
     def _ahead(self, i: int, fleet: np.ndarray) -> int:
         """The nearest robot in front of robot ``i`` within :data:`SAFETY_WAIT_GAP`."""
@@ -321,11 +318,9 @@ class PlannerStack:
     def _neighbours(self, rid: str, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The other robots on the floor near ``rid``: still ones as discs (x, y, r), moving
         ones as the bisectors both keep to (see planners.safety.bisectors)."""
-        i = self.ids.index(rid)
+        i = self._index[rid]
         here = fleet[i, :2]
-        near = np.hypot(fleet[:, 0] - here[0], fleet[:, 1] - here[1]) <= NEIGHBOUR_RANGE
-        near &= fleet[:, 5] > 0
-        near[i] = False
+        near = _near(i, fleet)
         still = near & (fleet[:, 6] == 0)
         moving = near & (fleet[:, 6] > 0)
         discs = fleet[still][:, [0, 1, 4]]
@@ -348,6 +343,14 @@ class PlannerStack:
             self.pilots[rid].emit(verdict.kind, t, detail)
         self._last_intervention[rid] = verdict.kind
         return verdict.command
+
+
+def _near(i: int, fleet: np.ndarray) -> np.ndarray:
+    """(N,) the other robots on the floor within :data:`NEIGHBOUR_RANGE` of robot ``i``."""
+    d = np.hypot(fleet[:, 0] - fleet[i, 0], fleet[:, 1] - fleet[i, 1])
+    near = (d <= NEIGHBOUR_RANGE) & (fleet[:, 5] > 0)
+    near[i] = False
+    return near
 
 
 def coordinator_generator(seed: int) -> np.random.Generator:
