@@ -9,6 +9,7 @@ enter a place only after the robot before you has left it).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -18,6 +19,10 @@ from worlds.roadmap import Roadmap
 
 #: Nobody holds the place.
 FREE = -1
+#: A robot this far (m) off the line of the lane it drives is steered back onto it (robots on
+#: neighbouring lanes pass 0.2 m apart where places are packed tightest; robots drifting
+#: further than this toward each other stopped each other for good).
+LANE_TOLERANCE = 0.08
 
 
 @dataclass
@@ -49,44 +54,73 @@ class Holds:
         self.holder[place] = robot
         self.revision[robot] += 1
 
-    def turn_back(self, robot: int, place: int) -> None:
-        """Clear the robot back into a place behind it that it still holds."""
-        h = self.held[robot]
-        h.remove(place)
-        h.append(place)
-        self.revision[robot] += 1
-
     def release_all(self, robot: int) -> None:
         """The robot left the floor: every place it held is free."""
         for p in self.held[robot]:
             self.holder[p] = FREE
         self.held[robot] = []
 
-    def release_behind(self, robot: int, xy: np.ndarray, clear: float) -> None:
-        """Free the places behind the robot that it has driven past and is at least
-        ``clear`` (m, centre to centre) away from."""
+    def progress(self, robot: int, xy: np.ndarray) -> int:
+        """Where the robot is along its held places: the index of the place that starts the
+        stretch (between two consecutive places) nearest to it."""
         h, c = self.held[robot], self.roadmap.centres
         x, y = float(xy[0]), float(xy[1])
-        while len(h) > 1:
-            (ax, ay), (bx, by) = c[h[0]].tolist(), c[h[1]].tolist()
-            past = math.hypot(x - bx, y - by) < math.hypot(ax - bx, ay - by)
-            if not (past and math.hypot(x - ax, y - ay) >= clear):
-                break
-            self.holder[h.pop(0)] = FREE
+        best, at = math.inf, 0
+        for k in range(len(h) - 1):
+            (ax, ay), (bx, by) = c[h[k]].tolist(), c[h[k + 1]].tolist()
+            d = _to_segment(x, y, ax, ay, bx, by)
+            if d <= best + 1e-9:
+                best, at = d, k
+        return at
+
+    def release_behind(self, robot: int, xy: np.ndarray, clear: float) -> None:
+        """Free the places the robot has left that it is ``clear`` (m, centre to centre)
+        from and stays clear of all the way along the places still ahead of it."""
+        h, c = self.held[robot], self.roadmap.centres
+        x, y = float(xy[0]), float(xy[1])
+        at = self.progress(robot, xy)
+        ahead = [(x, y), *(tuple(c[p].tolist()) for p in h[at + 1 :])]
+        kept = []
+        for j, p in enumerate(h):
+            if j > at or j == len(h) - 1 or not _clear_of(c[p], ahead, clear):
+                kept.append(p)
+            else:
+                self.holder[p] = FREE
+        self.held[robot] = kept
 
     def corridor(self, robot: int, xy: np.ndarray, goal: np.ndarray | None) -> np.ndarray:
         """(K, 2) the path the robot is cleared along: from where it is through the centres
         of the places ahead of it, and on to ``goal`` when it stands off the roadmap's
         target place (a station a little away from every place)."""
         h, c = self.held[robot], self.roadmap.centres
-        ahead = list(h)
-        while len(ahead) > 1:
-            first, second = c[ahead[0]], c[ahead[1]]
-            if np.hypot(*(xy - second)) < np.hypot(*(first - second)):
-                ahead.pop(0)
-            else:
-                break
-        pts = [np.asarray(xy, dtype=float), *(c[p] for p in ahead)]
+        at = self.progress(robot, xy)
+        pts = [np.asarray(xy, dtype=float)]
+        if len(h) > 1:
+            # Back onto the lane it is on first: a robot off its lane's line would cut
+            # toward places it does not hold.
+            a, b = c[h[at]], c[h[at + 1]]
+            ab = b - a
+            f = float(np.clip(np.dot(xy - a, ab) / max(float(np.dot(ab, ab)), 1e-12), 0, 1))
+            on_lane = a + f * ab
+            if float(np.hypot(*(xy - on_lane))) > LANE_TOLERANCE:
+                pts.append(on_lane)
+        pts += [c[p] for p in (h[at + 1 :] or h[-1:])]
         if goal is not None:
             pts.append(np.asarray(goal, dtype=float))
         return np.asarray(pts, dtype=float)
+
+
+def _to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from (x, y) to the segment from a to b."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    f = 0.0 if length2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
+    return math.hypot(x - ax - f * dx, y - ay - f * dy)
+
+
+def _clear_of(centre: np.ndarray, path: list[tuple[float, float]], clear: float) -> bool:
+    """True when every point of the polyline ``path`` is at least ``clear`` from ``centre``."""
+    px, py = float(centre[0]), float(centre[1])
+    if len(path) == 1:
+        return math.hypot(px - path[0][0], py - path[0][1]) >= clear
+    return all(_to_segment(px, py, *a, *b) >= clear for a, b in itertools.pairwise(path))

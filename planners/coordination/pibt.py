@@ -9,14 +9,17 @@ roadmap whose lanes all lie on cycles.
 
 Robots drive continuously, so a step is taken only by the robots that are *ready*: within
 their braking distance of the last place they are cleared to. The rest hold their places and
-cannot be pushed. A robot is cleared into a place only once that place is free (see
-:mod:`planners.coordination.holds`) and a push never closes a cycle (no rotations), so a
-clearance never waits on a ring of clearances: robots on the roadmap cannot meet. That does
-not make waiting cycle-free: two robots that each want the other's place while every way
-round is taken both stay, until priorities or their neighbours change. The wait-for graph
-(:mod:`planners.coordination.waitfor`) reports such standoffs, and on warehouse_shift some
-are still open when an episode ends. Dead ends (places beyond a lane on no cycle, where
-PIBT's guarantee fails) are entered by one robot at a time.
+cannot be pushed, and a robot never turns back into a place it is leaving: a robot pushed
+aside keeps to the place it was pushed into (turning back while it turned on the spot undid
+the push, and the two robots stood each wanting the other's place). A robot is cleared into
+a place only once that place is free (see :mod:`planners.coordination.holds`) and a push
+never closes a cycle (no rotations), so a clearance never waits on a ring of clearances:
+robots on the roadmap cannot meet. That does not make waiting cycle-free: two robots that
+each want the other's place while every way round is taken both stay, until priorities or
+their neighbours change. The wait-for graph (:mod:`planners.coordination.waitfor`) reports
+such standoffs, and on warehouse_shift some are still open when an episode ends. Dead ends
+(places beyond a lane on no cycle, where PIBT's guarantee fails) are entered by one robot at
+a time.
 """
 
 from __future__ import annotations
@@ -33,8 +36,6 @@ from planners.registry import make_planner
 from worlds.errors import AisleError
 from worlds.roadmap import Roadmap, dead_ends
 
-#: A robot slower than this (m/s) stands still: it may turn back.
-STILL = 0.05
 #: Sorts after every reachable distance.
 _FAR = 1 << 30
 
@@ -93,8 +94,11 @@ class PibtCoordinator:
 
     # ----------------------------------------------------------------- episode
     def reset(self, view: FleetView) -> None:
-        """Each robot on the floor holds the free place nearest it."""
+        """Each robot on the floor holds the free place nearest it. Distances to every
+        station's place are worked out now, so no tick waits for them."""
         n = view.count
+        for place in self.roadmap.station_places.values():
+            self.roadmap.distances(place)
         self.holds = Holds(self.roadmap, n)
         self.tie = self.rng.random(n)
         self.goal_place = np.full(n, -1, dtype=np.int64)
@@ -220,8 +224,8 @@ class PibtCoordinator:
                 if self._reserved[v] != FREE or (v != u and self._on_stack[v]):
                     continue
                 h = int(self.holds.holder[v])
-                if v != u and h == a and self._speed[a] > STILL:
-                    continue  # a robot on its way never turns back into a place behind
+                if v != u and h == a:
+                    continue  # a robot keeps to the place it was cleared into
                 if v != u and h not in (FREE, a) and self._target[h] != v:
                     continue  # a place behind a moving robot
                 if not self._zone_allows(a, u, v):
@@ -259,7 +263,8 @@ class PibtCoordinator:
             return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
 
         ranked = sorted(options, key=key)
-        self._want[a] = next((v for v in ranked if v != u), -1)
+        # What the robot waits for: its best place as if no person were near.
+        self._want[a] = min((v for v in options if v != u), key=lambda v: key(v)[1:], default=-1)
         return ranked
 
     def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
@@ -302,11 +307,8 @@ class PibtCoordinator:
         waiting = np.zeros(n, dtype=bool)
         for a in np.nonzero(ready)[0]:
             v, u = int(self._next[a]), int(target[a])
-            if v != u and holds.holder[v] in (FREE, a):
-                if holds.holder[v] == FREE:
-                    holds.grant(int(a), v)
-                else:
-                    holds.turn_back(int(a), v)
+            if v != u and holds.holder[v] == FREE:
+                holds.grant(int(a), v)
                 self.heading[a] = int(np.nonzero(self.roadmap.neighbours[u] == v)[0][0])
                 continue
             at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
@@ -314,12 +316,20 @@ class PibtCoordinator:
                 continue
             waiting[a] = True
             want = v if v != u else int(self._want[a])
-            if want >= 0:
-                h = int(holds.holder[want])
-                step.waits_for[a] = h if h not in (FREE, a) else int(self._reserved[want])
+            if want >= 0 and not (v == u and self._bubble[want]):
+                step.waits_for[a] = self._blocker(a, u, want)
         step.waiting = waiting
         step.corridors = self._corridors(view)
         return step
+
+    def _blocker(self, a: int, u: int, want: int) -> int:
+        """The robot that keeps ``a`` out of the place it wants: its holder, else the robot
+        it is promised to."""
+        h = int(self.holds.holder[want])
+        if h not in (FREE, a):
+            return h
+        r = int(self._reserved[want])
+        return r if r != a else FREE
 
     def _corridors(self, view: FleetView) -> dict[int, np.ndarray]:
         """A corridor for each robot whose clearance changed since the last one given."""

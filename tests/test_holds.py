@@ -1,0 +1,171 @@
+"""Held places: a robot frees the places it has left once nobody entering them can touch it on
+the rest of its way, never its target; its corridor brings it back onto its lane; and PIBT
+says whom a waiting robot waits for (nobody when a person holds it up)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planners.coordination.base import NOBODY, FleetView
+from planners.coordination.holds import FREE, LANE_TOLERANCE, Holds
+from planners.coordination.pibt import PibtCoordinator
+from worlds.grid import OccupancyGrid
+from worlds.roadmap import build_roadmap
+
+RADIUS = 0.3
+#: Centre-to-centre distance at which a robot entering a place cannot touch one leaving it.
+CLEAR = 2 * RADIUS + 0.05
+
+
+@pytest.fixture(scope="module")
+def open_floor():
+    """An empty 8 m x 6 m floor: a plain lattice of places."""
+    grid = OccupancyGrid(np.zeros((60, 80), dtype=bool), 0.1, (0.0, 0.0), name="open")
+    return build_roadmap(grid, (8.0, 6.0), [], RADIUS)
+
+
+def _place(rm, i: int, j: int) -> int:
+    p = rm.place_at((i, j))
+    assert p >= 0
+    return p
+
+
+def _holds_along(rm, cells: list[tuple[int, int]]) -> Holds:
+    holds = Holds(rm, 1)
+    for c in cells:
+        holds.grant(0, _place(rm, *c))
+    return holds
+
+
+def test_places_round_a_corner_are_freed_once_the_robot_is_clear(open_floor) -> None:
+    rm = open_floor
+    holds = _holds_along(rm, [(2, 2), (3, 2), (3, 3)])
+    a, b, c = holds.held[0]
+    # At the corner's far end the robot is clear of the first two places.
+    holds.release_behind(0, rm.centres[c], CLEAR)
+    assert holds.held[0] == [c]
+    assert holds.holder[a] == FREE and holds.holder[b] == FREE and holds.holder[c] == 0
+
+
+def test_a_place_is_kept_while_the_robot_is_still_near_it(open_floor) -> None:
+    rm = open_floor
+    holds = _holds_along(rm, [(2, 2), (3, 2)])
+    a, b = holds.held[0]
+    near = rm.centres[a] + 0.5 * CLEAR * (rm.centres[b] - rm.centres[a]) / np.hypot(
+        *(rm.centres[b] - rm.centres[a])
+    )
+    holds.release_behind(0, near, CLEAR)
+    assert holds.held[0] == [a, b]
+    assert holds.holder[a] == 0
+
+
+@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
+@settings(max_examples=60, deadline=None)
+def test_the_target_is_never_freed(open_floor, x: float, y: float) -> None:
+    holds = _holds_along(open_floor, [(2, 2), (3, 2), (4, 2)])
+    target = holds.target(0)
+    holds.release_behind(0, np.array([x, y]), CLEAR)
+    assert holds.target(0) == target
+    assert holds.holder[target] == 0
+
+
+@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
+@settings(max_examples=60, deadline=None)
+def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
+    open_floor, x: float, y: float
+) -> None:
+    rm = open_floor
+    holds = _holds_along(rm, [(2, 2), (3, 2), (3, 3), (4, 3)])
+    before = list(holds.held[0])
+    xy = np.array([x, y])
+    at = holds.progress(0, xy)
+    holds.release_behind(0, xy, CLEAR)
+    ahead = [xy, *(rm.centres[p] for p in before[at + 1 :])]
+    for p in set(before) - set(holds.held[0]):
+        c = rm.centres[p]
+        assert np.hypot(*(xy - c)) >= CLEAR - 1e-9
+        for s, e in itertools.pairwise(ahead):
+            f = np.clip(np.dot(c - s, e - s) / max(np.dot(e - s, e - s), 1e-12), 0, 1)
+            assert np.hypot(*(c - (s + f * (e - s)))) >= CLEAR - 1e-9
+
+
+def test_a_robot_off_its_lane_is_steered_back_onto_it(open_floor) -> None:
+    rm = open_floor
+    holds = _holds_along(rm, [(2, 2), (3, 2)])
+    a, b = (rm.centres[p] for p in holds.held[0])
+    beside = a + 0.3 * (b - a) + np.array([0.0, 0.15])
+    corridor = holds.corridor(0, beside, None)
+    assert np.allclose(corridor[0], beside)
+    on_lane = corridor[1]
+    assert abs(on_lane[1] - a[1]) < 1e-9 and a[0] < on_lane[0] < b[0]
+    assert np.allclose(corridor[-1], b)
+    # A robot on the lane's line drives straight on to the next place.
+    on_line = a + 0.3 * (b - a) + np.array([0.0, LANE_TOLERANCE / 2])
+    assert len(holds.corridor(0, on_line, None)) == 2
+
+
+def _view(xy, goals, movers=None) -> FleetView:
+    n = len(xy)
+    return FleetView(
+        0.0, np.asarray(xy, dtype=float), np.zeros(n), np.zeros(n), np.full(n, RADIUS),
+        np.ones(n), np.ones(n, dtype=bool), np.ones(n, dtype=bool),
+        np.asarray(goals, dtype=float), np.ones(n, dtype=bool),
+        np.zeros((0, 4)) if movers is None else np.asarray(movers, dtype=float),
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    """A one-lane corridor 8 m long: a single row of places, no way round."""
+    occupied = np.ones((30, 80), dtype=bool)
+    occupied[14:16, :] = False  # free only about y = 1.45 m (the grid is inflated)
+    grid = OccupancyGrid(occupied, 0.1, (0.0, 0.0), name="corridor")
+    rm = build_roadmap(grid, (8.0, 3.0), [], RADIUS)
+    assert rm.size > 5 and len(np.unique(rm.cells[:, 1])) == 1, "not one row of places"
+    return rm
+
+
+def _row(rm) -> list[int]:
+    return [int(p) for p in np.argsort(rm.centres[:, 0])]
+
+
+def test_a_robot_held_up_by_a_person_waits_for_no_robot(corridor) -> None:
+    rm = corridor
+    row = _row(rm)
+    behind, here, goal = row[0], row[1], row[-1]
+    person = rm.centres[here] + np.array([1.6, 0.0])
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    # Robot 0 heads east behind a person walking east on the lane; robot 1 stands on its
+    # goal behind robot 0.
+    view = _view(
+        [rm.centres[here], rm.centres[behind]], [rm.centres[goal], rm.centres[behind]],
+        [[*person, 0.0, 0.3]],
+    )  # fmt: skip
+    coord.reset(view)
+    step = coord.step(view)
+    assert step.waiting[0]
+    assert step.waits_for[0] == NOBODY
+
+
+def test_a_robot_pushed_out_of_the_way_keeps_to_its_new_place(corridor) -> None:
+    rm = corridor
+    row = _row(rm)
+    # Robot 1 stands on its goal; robot 0, behind it, has a goal beyond it.
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    xy = [rm.centres[row[0]], rm.centres[row[1]]]
+    view = _view(xy, [rm.centres[row[-1]], rm.centres[row[1]]])
+    coord.reset(view)
+    coord.step(view)
+    assert coord.holds.target(1) == row[2], "robot 1 was not pushed on"
+    # Stopped a little way along (close enough to ask for its next place), it does not
+    # turn back onto its goal behind it.
+    xy[1] = rm.centres[row[1]] + 0.4 * (rm.centres[row[2]] - rm.centres[row[1]])
+    view = _view(xy, [rm.centres[row[-1]], rm.centres[row[1]]])
+    for _ in range(3):
+        coord.step(view)
+        assert coord.holds.target(1) == row[2]
