@@ -122,6 +122,7 @@ ORDER_METRICS: tuple[Metric, ...] = (
     Metric("utilisation", lambda f: f.utilisation, 0, 3),
     Metric("wait share", lambda f: f.wait_share, -1, 3, "waited less", "of robot-ticks with work"),
     Metric("unresolved deadlocks", lambda f: f.unresolved_deadlocks, -1, 0),
+    Metric("longest idle wait (s)", lambda f: f.idle_while_waiting_s, -1, 1),
 )  # fmt: skip
 
 

@@ -160,12 +160,13 @@ def deadlock_text(f: FleetMetrics) -> str:
 
 def orders_line(f: FleetMetrics) -> str:
     """The order stream's figures on one line: released, done, throughput, service time,
-    utilisation and wait share."""
+    utilisation, wait share and the longest an order waited while a robot was idle."""
     return (
         f"orders: {f.orders_released} released, {f.orders_done} done "
         f"({f.throughput_per_hour:.0f}/h), service median {_seconds(f.service_median_s)}, "
         f"p95 {_seconds(f.service_p95_s)}, utilisation {_share(f.utilisation)}, "
-        f"wait share {_share(f.wait_share)}"
+        f"wait share {_share(f.wait_share)}, longest idle wait "
+        f"{_seconds(f.idle_while_waiting_s)}"
     )
 
 

@@ -20,6 +20,7 @@ from planners.fleet_metrics import (
     deadlocks_from_events,
     has_orders,
     holdings,
+    idle_while_waiting,
     orders_from_events,
     service_stats,
     unresolved,
@@ -169,6 +170,9 @@ class FleetMetrics:
     #: resolved.
     deadlock_time_s: float = 0.0
     unresolved_deadlocks: int = 0
+    #: The longest stretch (s) in which an order waited for a robot while a robot on the
+    #: floor held none (None without orders).
+    idle_while_waiting_s: float | None = None
 
     @property
     def lifelong(self) -> bool:
@@ -195,7 +199,8 @@ def fleet_metrics(
     cycles = deadlocks_from_events(events)
     lifelong = has_orders(events)
     orders = orders_from_events(events)
-    held = holdings(events, {r.robot: r.time_s for r in robots})
+    ends = {r.robot: r.time_s for r in robots}
+    held = holdings(events, ends)
     median, p95 = service_stats(orders)
     orders_done = sum(o.done_s is not None for o in orders)
     return FleetMetrics(
@@ -219,4 +224,7 @@ def fleet_metrics(
         wait_share=wait_share(ticks, held) if lifelong else None,
         deadlock_time_s=deadlock_time(cycles, duration_s),
         unresolved_deadlocks=unresolved(cycles),
+        idle_while_waiting_s=(
+            idle_while_waiting(orders, held, ends, duration_s) if lifelong else None
+        ),
     )

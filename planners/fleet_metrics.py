@@ -201,6 +201,41 @@ def utilisation(held: Iterable[Holding], robots: int, duration_s: float) -> floa
 
 
 # ----------------------------------------------------------------------------- ticks
+def idle_while_waiting(
+    orders: Iterable[OrderRecord], held: Iterable[Holding], ends: Mapping[str, float],
+    duration_s: float,
+) -> float:  # fmt: skip
+    """The longest stretch (s) in which an order waited for a robot (released, not yet
+    given to one) while a robot still running (``ends``: when each robot's run ended) held
+    no order. Orders go out every tick, so this stays at a tick unless assignment fails."""
+    waiting = [(o.released_s, duration_s if o.assigned_s is None else o.assigned_s) for o in orders]
+    waiting = _merged((a, b) for a, b in waiting if b > a)
+    if not waiting:
+        return 0.0
+    by_robot: dict[str, list[tuple[float, float]]] = {r: [] for r in ends}
+    for h in held:
+        by_robot.setdefault(h.robot, []).append((h.start_s, h.end_s))
+    idle: list[tuple[float, float]] = []
+    for robot, end in ends.items():
+        t = 0.0
+        for start, stop in _merged(by_robot[robot]):
+            if start > t:
+                idle.append((t, min(start, end)))
+            t = max(t, stop)
+        if end > t:
+            idle.append((t, end))
+    idle = _merged((a, b) for a, b in idle if b > a)
+    longest, k = 0.0, 0
+    for a, b in waiting:
+        while k < len(idle) and idle[k][1] <= a:
+            k += 1
+        for c, d in idle[k:]:
+            if c >= b:
+                break
+            longest = max(longest, min(b, d) - max(a, c))
+    return longest
+
+
 @dataclass(frozen=True, eq=False)
 class RobotTicks:
     """One robot's per-tick samples as the fleet figures read them: time (s), position

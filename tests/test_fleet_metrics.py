@@ -25,6 +25,7 @@ from planners.fleet_metrics import (
     RobotTicks,
     deadlocks_from_events,
     holdings,
+    idle_while_waiting,
     orders_from_events,
     throughput_series,
     utilisation,
@@ -117,6 +118,26 @@ def test_every_fleet_figure_has_its_known_value() -> None:
     assert (f.deadlocks, f.unresolved_deadlocks) == (2, 1)
     assert f.deadlock_time_s == pytest.approx(10.0 + (END - 95.0))
     assert (f.interventions, f.collisions) == (2, 0)
+    # o1 waited 0 -> 10 with a (and b until 5) idle; o4 waits 90 -> 100 with b idle.
+    assert f.idle_while_waiting_s == 10.0
+
+
+def test_an_order_waiting_while_every_robot_is_busy_is_no_idle_wait() -> None:
+    ev: list[Event] = [
+        ("order_assigned", "a", 0.0, {"order": "o1", "released_s": 0.0}),
+        ("order_done", "a", 50.0, {"order": "o1", "released_s": 0.0}),
+        ("order_assigned", "a", 50.0, {"order": "o2", "released_s": 10.0}),
+        ("order_done", "a", 80.0, {"order": "o2", "released_s": 10.0}),
+    ]
+    ends = {"a": 100.0}
+    orders, held = orders_from_events(ev), holdings(ev, ends)
+    assert idle_while_waiting(orders, held, ends, 100.0) == 0.0
+    # A second robot idle all along makes o2's whole wait an idle one.
+    ends["b"] = 100.0
+    assert idle_while_waiting(orders, held, ends, 100.0) == 40.0
+    # ... unless it stopped running before o2 came.
+    ends["b"] = 5.0
+    assert idle_while_waiting(orders, held, ends, 100.0) == 0.0
 
 
 def test_wait_positions_are_the_waiting_ticks_with_work() -> None:
@@ -152,6 +173,7 @@ def test_an_episode_without_orders_keeps_its_figures_and_has_none_of_the_new() -
     assert not f.lifelong
     assert (f.orders_released, f.orders_done, f.throughput_per_hour) == (0, 0, 0.0)
     assert (f.service_median_s, f.service_p95_s, f.utilisation, f.wait_share) == (None,) * 4
+    assert f.idle_while_waiting_s is None
     assert (f.deadlocks, f.deadlock_time_s, f.unresolved_deadlocks) == (0, 0.0, 0)
     assert f.sum_of_costs_s == 2 * END and f.interventions == 2
     assert "orders:" not in fleet_line(f)

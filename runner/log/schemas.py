@@ -118,6 +118,8 @@ def _fleet_metrics() -> Schema:
             "deadlock_time_s": maybe_number("Seconds in deadlock cycles, unresolved ones to "
                                             "the end"),
             "unresolved_deadlocks": typed(count, "Deadlock cycles never resolved"),
+            "idle_while_waiting_s": maybe_number("Longest stretch in which an order waited "
+                                                 "for a robot while a robot held none, s"),
         },
         "additionalProperties": _SCALAR,
     }  # fmt: skip
