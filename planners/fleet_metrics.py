@@ -200,7 +200,6 @@ def utilisation(held: Iterable[Holding], robots: int, duration_s: float) -> floa
     return busy / (robots * duration_s)
 
 
-# ----------------------------------------------------------------------------- ticks
 def idle_while_waiting(
     orders: Iterable[OrderRecord], held: Iterable[Holding], ends: Mapping[str, float],
     duration_s: float,
@@ -236,6 +235,7 @@ def idle_while_waiting(
     return longest
 
 
+# ----------------------------------------------------------------------------- ticks
 @dataclass(frozen=True, eq=False)
 class RobotTicks:
     """One robot's per-tick samples as the fleet figures read them: time (s), position
