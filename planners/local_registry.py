@@ -108,7 +108,6 @@ _REGISTRY: dict[str, LocalPlannerInfo] = {
 }
 
 
-
 def local_planner_names() -> list[str]:
     """Registered local planner names, in registry order."""
     return list(_REGISTRY)

@@ -54,9 +54,7 @@ class PathTracker:
         its end), as a polyline ``(K, 2)``: the exact vertices in between, ends interpolated."""
         s0 = self._progress
         s1 = min(s0 + distance, self.length)
-        inner = [
-            self._points[k] for k in range(len(self._arc)) if s0 < self._arc[k] < s1
-        ]
+        inner = [self._points[k] for k in range(len(self._arc)) if s0 < self._arc[k] < s1]
         return np.array([self._at(s0), *inner, self._at(s1)], dtype=float)
 
     def clearance_ahead(self, points: np.ndarray, distance: float) -> float:

@@ -72,7 +72,6 @@ _REGISTRY: dict[str, SearchPlanner] = {
 }
 
 
-
 def planner_names() -> list[str]:
     """The registered global planner names, in registry order."""
     return list(_REGISTRY)

@@ -92,6 +92,6 @@ def test_mover_clearance_agrees_with_fcl(x, y, yaw, kind):
     scene.add_moving(MovingObstacle("m", shape, ((0, 0), (1, 0)), 1.0), 0.0, 0.0, yaw)
     ours = scene.robot_clearances()[0]
     robot = fcl.CollisionObject(fcl.Cylinder(0.3, 0.4), fcl.Transform(np.array([x, y, 0.2])))
-    (mover, _), = scene._moving.values()
+    ((mover, _),) = scene._moving.values()
     theirs = max(fcl.distance(robot, mover, fcl.DistanceRequest(), fcl.DistanceResult()), 0.0)
     assert ours == pytest.approx(theirs, abs=2e-3)
