@@ -35,17 +35,24 @@ class Holds:
     held: list[list[int]] = field(init=False)
     #: Bumped when a robot's held places grow: its corridor has changed.
     revision: np.ndarray = field(init=False)
+    #: (N,) how many places each robot holds, and its target (-1: none).
+    counts: np.ndarray = field(init=False)
+    targets: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         """Nobody holds anything yet."""
         self.holder = np.full(self.roadmap.size, FREE, dtype=np.int64)
         self.held = [[] for _ in range(self.count)]
         self.revision = np.zeros(self.count, dtype=np.int64)
+        self.counts = np.zeros(self.count, dtype=np.int64)
+        self.targets = np.full(self.count, -1, dtype=np.int64)
+        self._centres: list[tuple[float, float]] = [
+            (float(x), float(y)) for x, y in self.roadmap.centres
+        ]
 
     def target(self, robot: int) -> int:
         """The last place the robot is cleared to (-1 when it holds none)."""
-        h = self.held[robot]
-        return h[-1] if h else -1
+        return int(self.targets[robot])
 
     def grant(self, robot: int, place: int) -> None:
         """Clear the robot to drive into a free place."""
@@ -53,22 +60,25 @@ class Holds:
         self.held[robot].append(place)
         self.holder[place] = robot
         self.revision[robot] += 1
+        self.counts[robot] += 1
+        self.targets[robot] = place
 
     def release_all(self, robot: int) -> None:
         """The robot left the floor: every place it held is free."""
         for p in self.held[robot]:
             self.holder[p] = FREE
         self.held[robot] = []
+        self.counts[robot] = 0
+        self.targets[robot] = -1
 
     def progress(self, robot: int, xy: np.ndarray) -> int:
         """Where the robot is along its held places: the index of the place that starts the
         stretch (between two consecutive places) nearest to it."""
-        h, c = self.held[robot], self.roadmap.centres
+        h, c = self.held[robot], self._centres
         x, y = float(xy[0]), float(xy[1])
         best, at = math.inf, 0
         for k in range(len(h) - 1):
-            (ax, ay), (bx, by) = c[h[k]].tolist(), c[h[k + 1]].tolist()
-            d = _to_segment(x, y, ax, ay, bx, by)
+            d = _to_segment(x, y, *c[h[k]], *c[h[k + 1]])
             if d <= best + 1e-9:
                 best, at = d, k
         return at
@@ -76,10 +86,10 @@ class Holds:
     def release_behind(self, robot: int, xy: np.ndarray, clear: float) -> None:
         """Free the places the robot has left that it is ``clear`` (m, centre to centre)
         from and stays clear of all the way along the places still ahead of it."""
-        h, c = self.held[robot], self.roadmap.centres
+        h, c = self.held[robot], self._centres
         x, y = float(xy[0]), float(xy[1])
         at = self.progress(robot, xy)
-        ahead = [(x, y), *(tuple(c[p].tolist()) for p in h[at + 1 :])]
+        ahead = [(x, y), *(c[p] for p in h[at + 1 :])]
         kept = []
         for j, p in enumerate(h):
             if j > at or j == len(h) - 1 or not _clear_of(c[p], ahead, clear):
@@ -87,6 +97,26 @@ class Holds:
             else:
                 self.holder[p] = FREE
         self.held[robot] = kept
+        self.counts[robot] = len(kept)
+
+    def release_pairs(self, robots: np.ndarray, xy: np.ndarray, clear: np.ndarray) -> None:
+        """:meth:`release_behind` at once for robots that hold two places (most that hold
+        more than one): the place behind goes once it is ``clear`` of the way from the
+        robot to its target."""
+        if len(robots) == 0:
+            return
+        c = self.roadmap.centres
+        first = np.array([self.held[i][0] for i in robots], dtype=np.int64)
+        a, b, p = xy[robots], c[self.targets[robots]], c[first]
+        ab = b - a
+        length2 = (ab * ab).sum(axis=1)
+        f = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.maximum(length2, 1e-300), 0)
+        f = np.clip(f, 0.0, 1.0)
+        gap = np.hypot(p[:, 0] - a[:, 0] - f * ab[:, 0], p[:, 1] - a[:, 1] - f * ab[:, 1])
+        for i, place in zip(robots[gap >= clear[robots]], first[gap >= clear[robots]], strict=True):
+            self.holder[place] = FREE
+            self.held[i].pop(0)
+            self.counts[i] = 1
 
     def corridor(self, robot: int, xy: np.ndarray, goal: np.ndarray | None) -> np.ndarray:
         """(K, 2) the path the robot is cleared along: from where it is through the centres
@@ -118,9 +148,9 @@ def _to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) 
     return math.hypot(x - ax - f * dx, y - ay - f * dy)
 
 
-def _clear_of(centre: np.ndarray, path: list[tuple[float, float]], clear: float) -> bool:
+def _clear_of(centre: tuple[float, float], path: list[tuple[float, float]], clear: float) -> bool:
     """True when every point of the polyline ``path`` is at least ``clear`` from ``centre``."""
-    px, py = float(centre[0]), float(centre[1])
+    px, py = centre
     if len(path) == 1:
         return math.hypot(px - path[0][0], py - path[0][1]) >= clear
     return all(_to_segment(px, py, *a, *b) >= clear for a, b in itertools.pairwise(path))

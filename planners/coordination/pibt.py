@@ -90,6 +90,8 @@ class PibtCoordinator:
         self.zone = dead_ends(roadmap.neighbours)
         self._planner = make_planner(self.params.route_planner, connectivity=4)
         self._lattice = roadmap.lattice_grid()
+        self._neighbours: list[list[int]] = roadmap.neighbours.tolist()
+        self._hops: dict[int, list[int]] = {}
         self._goal_cache: dict[tuple[float, float], int] = {}
 
     # ----------------------------------------------------------------- episode
@@ -117,14 +119,15 @@ class PibtCoordinator:
     # ----------------------------------------------------------------- one tick
     def step(self, view: FleetView) -> CoordinationStep:
         """Release places behind, let the ready robots take one PIBT step, clear them."""
-        n, holds = view.count, self.holds
-        for i in range(n):
-            if not view.on_floor[i]:
-                holds.release_all(i)
-            elif len(holds.held[i]) > 1:
-                holds.release_behind(i, view.xy[i], float(self._clear[i]))
+        holds = self.holds
+        for i in np.nonzero(~view.on_floor & (holds.counts > 0))[0]:
+            holds.release_all(int(i))
+        pairs = np.nonzero(view.on_floor & (holds.counts == 2))[0]
+        holds.release_pairs(pairs, view.xy, self._clear)
+        for i in np.nonzero(view.on_floor & (holds.counts > 2))[0]:
+            holds.release_behind(int(i), view.xy[i], float(self._clear[i]))
         self._update_goals(view)
-        target = np.array([holds.target(i) for i in range(n)], dtype=np.int64)
+        target = holds.targets.copy()
         ready = self._ready(view, target)
         self._plan(view, target, ready)
         return self._execute(view, target, ready)
@@ -140,6 +143,13 @@ class PibtCoordinator:
                 self.goal_place[i] = place
                 self.since[i] = view.time
                 self.routes[i] = {}
+
+    def _distances(self, goal: int) -> list[int]:
+        """Lanes from every place to ``goal`` as a plain list (see Roadmap.distances)."""
+        got = self._hops.get(goal)
+        if got is None:
+            got = self._hops[goal] = self.roadmap.distances(goal).tolist()
+        return got
 
     def _goal_for(self, xy: np.ndarray) -> int:
         """The place nearest a goal point (cached: goals are mostly stations)."""
@@ -172,6 +182,9 @@ class PibtCoordinator:
             self._reserved[target[i]] = i
         self._zone_owner = self._zone_owners()
         self._bubble = self._mover_bubbles(view)
+        # Plain lists for the candidates' ranking, which reads them place by place.
+        self._holder_now = self.holds.holder.tolist()
+        self._bubble_now = self._bubble.tolist()
         in_way = self._bubble[np.maximum(target, 0)] & (target >= 0)
         moving = ready & (((self.goal_place >= 0) & (self.goal_place != target)) | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
@@ -207,11 +220,10 @@ class PibtCoordinator:
     def _zone_owners(self) -> dict[int, int]:
         """The robot in each dead end that has one (-2: more than one)."""
         owners: dict[int, int] = {}
-        for i, h in enumerate(self.holds.held):
-            for p in h:
-                z = int(self.zone[p])
-                if z >= 0:
-                    owners[z] = i if owners.get(z, i) == i else -2
+        holder = self.holds.holder
+        for p in np.nonzero((holder != FREE) & (self.zone >= 0))[0]:
+            z, i = int(self.zone[p]), int(holder[p])
+            owners[z] = i if owners.get(z, i) == i else -2
         return owners
 
     def _pibt(self, a: int) -> bool:
@@ -245,20 +257,23 @@ class PibtCoordinator:
     def _candidates(self, a: int, u: int) -> list[int]:
         """The places ``a`` may take next, best first: nearest its goal, free ones first,
         the next place of its route, straight on, then staying."""
-        nb = self.roadmap.neighbours[u]
+        nb = self._neighbours[u]
         goal = int(self.goal_place[a])
-        dist = self.roadmap.distances(goal) if goal >= 0 else None
+        dist = self._distances(goal) if goal >= 0 else None
         route_next = self._route(a, u, goal).get(u, -1) if goal >= 0 else -1
-        straight = int(nb[self.heading[a]]) if self.heading[a] >= 0 else -1
-        options = [int(v) for v in nb if v >= 0] + [u]
+        heading = int(self.heading[a])
+        straight = nb[heading] if heading >= 0 else -1
+        options = [v for v in nb if v >= 0] + [u]
+        holder, bubble = self._holder_now, self._bubble_now
 
-        bubble = self._bubble
+        def hops(v: int) -> int:
+            if dist is None:
+                return 0 if v == u else 1
+            return dist[v] if dist[v] >= 0 else _FAR
 
         def key(v: int) -> tuple[int, int, int, int, int, int]:
-            d = int(dist[v]) if dist is not None and dist[v] >= 0 else _FAR
-            if dist is None:
-                d = 0 if v == u else 1
-            taken = int(self.holds.holder[v] not in (FREE, a))
+            d = hops(v)
+            taken = int(holder[v] not in (FREE, a))
             way = int(bubble[v])
             return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
 
