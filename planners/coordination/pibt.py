@@ -277,9 +277,10 @@ class PibtCoordinator:
             way = int(bubble[v])
             return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
 
-        ranked = sorted(options, key=key)
+        keys = {v: key(v) for v in options}
+        ranked = sorted(options, key=keys.__getitem__)
         # What the robot waits for: its best place as if no person were near.
-        self._want[a] = min((v for v in options if v != u), key=lambda v: key(v)[1:], default=-1)
+        self._want[a] = min((v for v in options if v != u), key=lambda v: keys[v][1:], default=-1)
         return ranked
 
     def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
@@ -324,7 +325,7 @@ class PibtCoordinator:
             v, u = int(self._next[a]), int(target[a])
             if v != u and holds.holder[v] == FREE:
                 holds.grant(int(a), v)
-                self.heading[a] = int(np.nonzero(self.roadmap.neighbours[u] == v)[0][0])
+                self.heading[a] = self._neighbours[u].index(v)
                 continue
             at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
             if at_goal:
