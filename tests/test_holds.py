@@ -5,7 +5,6 @@ says whom a waiting robot waits for (nobody when a person holds it up)."""
 from __future__ import annotations
 
 import itertools
-from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -19,8 +18,6 @@ from worlds.grid import OccupancyGrid
 from worlds.roadmap import build_roadmap
 
 RADIUS = 0.3
-#: A view's fields after its time.
-FLEET_FIELDS = [f.name for f in fields(FleetView)][1:]
 #: Centre-to-centre distance at which a robot entering a place cannot touch one leaving it.
 CLEAR = 2 * RADIUS + 0.05
 
@@ -172,37 +169,3 @@ def test_a_robot_pushed_out_of_the_way_keeps_to_its_new_place(corridor) -> None:
     for _ in range(3):
         coord.step(view)
         assert coord.holds.target(1) == row[2]
-
-
-def test_a_robot_that_pushed_another_keeps_its_claim_while_it_drives_out(corridor) -> None:
-    rm = corridor
-    row = _row(rm)
-    coord = PibtCoordinator(rm, np.random.default_rng(0))
-    xy = [rm.centres[row[0]], rm.centres[row[1]]]
-    goals = [rm.centres[row[-1]], rm.centres[row[1]]]
-    view = _view(xy, goals)
-    coord.reset(view)
-    coord.step(view)
-    assert coord.claim[0] == row[1], "robot 0 pushed robot 1 but claims nothing"
-    # Robot 1 is still driving out: robot 0 waits for it, for that place.
-    step = coord.step(view)
-    assert coord._next[0] == row[1] and step.waits_for[0] == 1
-    # Out of the place, robot 1 frees it and robot 0 is cleared into it.
-    xy[1] = rm.centres[row[2]]
-    step = coord.step(_view(xy, goals))
-    assert coord.holds.target(0) == row[1] and coord.claim[0] == -1
-
-
-def test_a_claim_lapses_when_the_pushed_robot_does_not_leave(corridor) -> None:
-    rm = corridor
-    row = _row(rm)
-    coord = PibtCoordinator(rm, np.random.default_rng(0))
-    xy = [rm.centres[row[0]], rm.centres[row[1]]]
-    goals = [rm.centres[row[-1]], rm.centres[row[1]]]
-    coord.reset(_view(xy, goals))
-    coord.step(_view(xy, goals))
-    assert coord.claim[0] == row[1]
-    late = _view(xy, goals)
-    late = FleetView(coord.params.claim_s + 0.1, *(getattr(late, f) for f in FLEET_FIELDS))
-    coord.step(late)
-    assert coord.claim[0] == -1

@@ -57,13 +57,10 @@ class PibtParams:
     #: leave them when they can (a mover gives way to robots, so robots clear its way).
     mover_gap: float = 0.5
     mover_ahead: float = 1.5
-    #: A robot that pushed another out of a place keeps its claim on it this long (s)
-    #: while that robot drives out, instead of choosing again every tick.
-    claim_s: float = 5.0
 
     def __post_init__(self) -> None:
         """Refuse values that make no rule, naming the field."""
-        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead", "claim_s"):
+        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
@@ -110,8 +107,6 @@ class PibtCoordinator:
         self.since = np.zeros(n)
         self.heading = np.full(n, -1, dtype=np.int64)
         self.routes: list[dict[int, int]] = [{} for _ in range(n)]
-        self.claim = np.full(n, -1, dtype=np.int64)
-        self._claimed_at = np.zeros(n)
         on = np.nonzero(view.on_floor)[0]
         for i, place in zip(on, self.roadmap.nearest_free(view.xy[on]), strict=True):
             if place >= 0:
@@ -148,7 +143,6 @@ class PibtCoordinator:
                 self.goal_place[i] = place
                 self.since[i] = view.time
                 self.routes[i] = {}
-                self.claim[i] = -1
 
     def _distances(self, goal: int) -> list[int]:
         """Lanes from every place to ``goal`` as a plain list (see Roadmap.distances)."""
@@ -191,8 +185,6 @@ class PibtCoordinator:
         # Plain lists for the candidates' ranking, which reads them place by place.
         self._holder_now = self.holds.holder.tolist()
         self._bubble_now = self._bubble.tolist()
-        self._time = view.time
-        self._keep_claims(view, target, ready)
         in_way = self._bubble[np.maximum(target, 0)] & (target >= 0)
         moving = ready & (((self.goal_place >= 0) & (self.goal_place != target)) | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
@@ -202,23 +194,6 @@ class PibtCoordinator:
         for a in np.nonzero(ready & (self._next < 0))[0]:
             self._next[a] = target[a]
             self._reserved[target[a]] = a
-
-    def _keep_claims(self, view: FleetView, target: np.ndarray, ready: np.ndarray) -> None:
-        """A ready robot whose claim still stands goes on waiting for that place: the robot
-        it pushed is still driving out of it, nobody else is cleared into it, and the claim
-        is younger than ``claim_s``. PIBT decided that move; choosing again every tick let
-        the pusher change its mind while the pushed robot was already on its way."""
-        for a in np.nonzero(ready & (self.claim >= 0))[0]:
-            c, u = int(self.claim[a]), int(target[a])
-            h = int(self.holds.holder[c])
-            fresh = view.time - self._claimed_at[a] < self.params.claim_s
-            leaving = h not in (FREE, a) and int(target[h]) != c
-            free = self._reserved[c] == FREE
-            if fresh and free and c in self._neighbours[u] and (h == FREE or leaving):
-                self._next[a] = c
-                self._reserved[c] = a
-                continue
-            self.claim[a] = -1
 
     def _mover_bubbles(self, view: FleetView) -> np.ndarray:
         """(P,) the places left to people and forklifts this tick."""
@@ -271,8 +246,6 @@ class PibtCoordinator:
                 self._next[a] = v
                 if v != u and h not in (FREE, a) and self._next[h] < 0 and not self._pibt(h):
                     continue
-                if v != u and h not in (FREE, a):
-                    self.claim[a], self._claimed_at[a] = v, self._time
                 self._claim_zone(a, v)
                 return True
             self._next[a] = u
@@ -352,7 +325,6 @@ class PibtCoordinator:
             v, u = int(self._next[a]), int(target[a])
             if v != u and holds.holder[v] == FREE:
                 holds.grant(int(a), v)
-                self.claim[a] = -1
                 self.heading[a] = self._neighbours[u].index(v)
                 continue
             at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
