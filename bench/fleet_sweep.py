@@ -4,7 +4,8 @@ Runs ``warehouse_shift`` (or another lifelong scenario) with ``--set fleet.count
 N, coordinator and seed, each episode in its own process on the planar backend (the
 geometric lidar; robots drive kinematically either way, so the planners see the same
 world), and reports orders per hour, collisions, deadlocks and the share of the roadmap's
-ideal (``aisle fleet-ideal``) as a table, a JSON file and a plot.
+ideal (``aisle fleet-ideal``) as a table, a JSON file (with each episode's orders done per
+minute) and a plot.
 
     .venv/bin/python bench/fleet_sweep.py --counts 25 50 100 150 --seeds 0 1 2 --time 180
 """
@@ -23,6 +24,7 @@ COORDINATORS = ("pibt", "right-of-way", "none")
 
 def episode(scenario: str, count: int, coordination: str, seed: int, horizon: float) -> dict:
     """One planar episode of ``horizon`` seconds; its fleet figures."""
+    from planners.fleet_metrics import orders_from_events, plain_events, throughput_series
     from planners.outcomes import EventKind
     from runner.env import FleetEnv
     from runner.ideal import fleet_ideal
@@ -42,7 +44,9 @@ def episode(scenario: str, count: int, coordination: str, seed: int, horizon: fl
             env.retire(rid)
         obs, _, _, _, infos = env.step(decision.actions)
         ticks += 1
-    kinds = [e.kind for s in env.states for e in s.events]
+    events = [e for s in env.states for e in s.events]
+    per_minute = throughput_series(orders_from_events(plain_events(events)), env.time, 60.0)[1]
+    kinds = [e.kind for e in events]
     kinds += [e.kind for p in stack.pilots.values() for e in p.events]
     done = kinds.count(EventKind.ORDER_DONE)
     ideal = fleet_ideal(world, seed, horizon)
@@ -57,6 +61,8 @@ def episode(scenario: str, count: int, coordination: str, seed: int, horizon: fl
         "stuck": sum(s.status == "stuck" for s in env.states),
         "coordination_ms_per_tick": 1000.0 * stack.coordination_seconds / max(ticks, 1),
         "wall_s": time.perf_counter() - wall0,
+        # Orders done in each minute: a fleet that jams shows it here before its mean does.
+        "orders_per_minute": [int(c) for c in per_minute],
     }  # fmt: skip
 
 
