@@ -94,6 +94,22 @@ def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
             assert np.hypot(*(c - (s + f * (e - s)))) >= CLEAR - 1e-9
 
 
+@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0), turn=st.booleans())
+@settings(max_examples=80, deadline=None)
+def test_freeing_pairs_at_once_matches_one_robot_at_a_time(
+    open_floor, x: float, y: float, turn: bool
+) -> None:
+    rm = open_floor
+    cells = [(2, 2), (2, 3) if turn else (3, 2)]
+    one, many = _holds_along(rm, cells), _holds_along(rm, cells)
+    xy = np.array([[x, y]])
+    one.release_behind(0, xy[0], CLEAR)
+    many.release_pairs(np.array([0]), xy, np.array([CLEAR]))
+    assert one.held == many.held
+    assert np.array_equal(one.holder, many.holder)
+    assert np.array_equal(one.counts, many.counts)
+
+
 def test_a_robot_off_its_lane_is_steered_back_onto_it(open_floor) -> None:
     rm = open_floor
     holds = _holds_along(rm, [(2, 2), (3, 2)])
