@@ -15,7 +15,7 @@ from robots.lidar import Scan
 from robots.spec import SPECS, LidarSpec, RobotSpec
 from robots.urdf_paths import RobotModelError
 from runner import scenarios
-from runner.env.backends import lidar_for
+from runner.env.backends import box_edges, lidar_for
 from runner.sim import (
     FENCE,
     FENCE_THICKNESS,
@@ -26,6 +26,7 @@ from runner.sim import (
     Sim,
     SimError,
 )
+from runner.sim.bullet import pb
 from worlds.errors import AisleError
 from worlds.routes import route_pose
 from worlds.scenario import (
@@ -463,3 +464,74 @@ def test_two_sims_coexist(small: World) -> None:
         assert _beam0(b, "me", DIFFBOT, me) == b_sees
         got = b.robot_pose("me")
         assert (got.x, got.y, got.yaw) == pytest.approx((me.x, me.y, me.yaw), abs=1e-12)
+
+
+# --------------------------------------------------------------------------- without contacts
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_without_contacts_robots_and_movers_are_hit_exactly_in_closed_form(
+    small: World, seed: int
+) -> None:
+    """Robots and movers drawn only are seen as their exact outlines: the sweep matches the
+    2-D model (footprints, discs, box edges) as closely as the static mesh alone does."""
+    rng = np.random.default_rng(seed)
+    tall = [DIFFBOT, PICKER, TUGGER]  # the point's low lidar would see the others' wheels
+    specs = [tall[i] for i in rng.integers(0, len(tall), 8)]
+    # Apart from each other, so that no ray starts inside another body (where the 2-D model
+    # sees the far side and a ray test sees nothing).
+    bodies: list[tuple[Pose2D, float]] = []
+    for i, r in enumerate([s.radius for s in specs] + [PERSON.shape.radius, 1.2]):
+        pose = _free_poses(small, r, 1, seed=100 * seed + i)[0]
+        while any(math.dist((pose.x, pose.y), (p.x, p.y)) < r + q + 0.4 for p, q in bodies):
+            pose = _free_poses(small, r, 1, seed=int(rng.integers(1 << 30)))[0]
+        bodies.append((pose, r))
+    poses = [p for p, _ in bodies[: len(specs)]]
+    person, lift = bodies[-2][0], bodies[-1][0]
+    model = lidar_for(small)
+    heights = {s.lidar.mount_height for s in specs}
+    with Sim(small, contacts=False, lidar_heights=heights) as sim:
+        for i, (spec, pose) in enumerate(zip(specs, poses, strict=True)):
+            sim.add_robot(f"r{i}", spec, Pose2D(0.5 + i, 0.5))
+            sim.set_robot_pose(f"r{i}", pose)  # moved after loading, as in an episode
+        sim.add_moving(PERSON, person)
+        sim.add_moving(FORKLIFT, Pose2D(1.0, 1.0))
+        sim.set_moving_pose("forklift", lift)
+        scans = sim.scan([f"r{i}" for i in range(len(specs))], specs, poses)
+        edges = box_edges(lift, *FORKLIFT.shape.size[:2])
+        for i, (spec, pose) in enumerate(zip(specs, poses, strict=True)):
+            others = [(p, s) for j, (p, s) in enumerate(zip(poses, specs, strict=True)) if j != i]
+            discs = [(p.x, p.y, s.radius) for p, s in others]
+            discs.append((person.x, person.y, PERSON.shape.radius))
+            expected = model.scan(pose, spec.lidar, extra_circles=discs, extra_segments=edges)
+            _assert_same_sweep(scans[i], expected, MESH_TOL)
+        assert sum(np.isfinite(s.ranges).sum() for s in scans) > 50
+        # The bodies are where they were put when PyBullet is asked.
+        got = sim.robot_pose("r3")
+        assert (got.x, got.y, got.yaw) == pytest.approx((poses[3].x, poses[3].y, poses[3].yaw))
+
+
+def test_a_low_lidar_keeps_bullet_for_robots_whose_wheels_it_would_see(small: World) -> None:
+    """A tugger's wheels reach above a point robot's lidar: in a fleet with point robots the
+    tugger keeps its shapes and PyBullet's ray test sees them."""
+    with Sim(small, contacts=False, lidar_heights={POINT.lidar.mount_height}) as sim:
+        sim.add_robot("t", TUGGER, Pose2D(5.0, 3.0))
+        sim.add_robot("d", DIFFBOT, Pose2D(8.0, 3.0))
+        assert pb.getCollisionShapeData(sim.body_ids["t"], -1, physicsClientId=sim.client_id)
+        assert not pb.getCollisionShapeData(sim.body_ids["d"], -1, physicsClientId=sim.client_id)
+        me = Pose2D(5.0, 1.5, math.pi / 2)  # facing the tugger's side
+        sim.add_robot("p", POINT, me)
+        assert _beam0(sim, "p", POINT, me) == pytest.approx(1.5 - TUGGER.radius, abs=HEAD_ON_TOL)
+
+
+def test_without_contacts_nothing_is_stepped_and_bodies_have_no_shapes(small: World) -> None:
+    with Sim(small, contacts=False) as sim:
+        sim.add_robot("r", DIFFBOT, Pose2D(3.0, 3.0))
+        sim.add_moving(PERSON, Pose2D(6.0, 3.0))
+        body = sim.body_ids["r"]
+        # Drawn only: nothing for Bullet's ray test to pay for.
+        for link in range(-1, 4):
+            assert not pb.getCollisionShapeData(body, link, physicsClientId=sim.client_id)
+        sim.set_robot_pose("r", Pose2D(3.0, 3.0), Command(1.0, 0.0))
+        sim.step(240)
+        assert sim.robot_pose("r").x == pytest.approx(3.0, abs=1e-12)  # no physics moved it

@@ -18,6 +18,7 @@ from planners.local_types import Command
 from robots.lidar import LidarModel, Scan
 from robots.spec import RobotSpec
 from runner.sim import DriveMode, Sim
+from runner.sim.simulation import LIDAR_HEIGHTS
 from worlds.errors import AisleError
 from worlds.scenario import BoxShape, MovingObstacle, Pose2D
 from worlds.world import World
@@ -70,13 +71,21 @@ class PybulletBackend:
     """The PyBullet simulation (:class:`runner.sim.Sim`) as a backend."""
 
     def __init__(
-        self, world: World, physics_dt: float, drive: DriveMode = "kinematic", gui: bool = False
+        self,
+        world: World,
+        physics_dt: float,
+        drive: DriveMode = "kinematic",
+        gui: bool = False,
+        specs: Sequence[RobotSpec] = (),
     ) -> None:
-        """Start a PyBullet client with the world's floor, fence and static mesh."""
+        """Start a PyBullet client with the world's floor, fence and static mesh; ``specs``
+        are the fleet's (their lidars' heights decide which robots rays see in closed form)."""
         # In the kinematic drive FCL judges every contact, so robots skip physics contacts.
+        heights = {float(s.lidar.mount_height) for s in specs} if specs else LIDAR_HEIGHTS
         self.sim = Sim(
-            world, gui=gui, physics_dt=physics_dt, drive=drive, contacts=drive == "wheels"
-        )
+            world, gui=gui, physics_dt=physics_dt, drive=drive, contacts=drive == "wheels",
+            lidar_heights=heights,
+        )  # fmt: skip
 
     def add_robot(self, robot_id: str, spec: RobotSpec, pose: Pose2D) -> None:
         """Load the robot's URDF at ``pose``."""
@@ -213,11 +222,17 @@ def box_edges(pose: Pose2D, length: float, width: float) -> np.ndarray:
 
 
 def make_backend(
-    name: str, world: World, physics_dt: float, drive: DriveMode, gui: bool
+    name: str,
+    world: World,
+    physics_dt: float,
+    drive: DriveMode,
+    gui: bool,
+    specs: Sequence[RobotSpec] = (),
 ) -> Backend:
-    """The named backend for ``world`` (BackendError for an unknown name or a mismatch)."""
+    """The named backend for ``world`` and a fleet of ``specs`` (BackendError for an unknown
+    name or a mismatch)."""
     if name == "pybullet":
-        return PybulletBackend(world, physics_dt, drive, gui)
+        return PybulletBackend(world, physics_dt, drive, gui, specs)
     if name == "planar":
         if drive != "kinematic" or gui:
             raise BackendError("the planar backend runs the kinematic drive only, without a GUI")

@@ -205,8 +205,9 @@ class FleetEnv(ParallelEnv):
         self._index = {s.id: i for i, s in enumerate(self.states)}
         self._radii = np.array([s.spec.radius for s in self.states])
         self._backend = make_backend(
-            self.backend_name, self.world, self.physics_dt, self.drive, self.gui
-        )
+            self.backend_name, self.world, self.physics_dt, self.drive, self.gui,
+            list(self._specs.values()),
+        )  # fmt: skip
         self.scene = CollisionScene(self.world.collision)
         for s in self.states:
             self._backend.add_robot(s.id, s.spec, s.pose)

@@ -8,16 +8,17 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from types import MappingProxyType, TracebackType
 
 import numpy as np
 
 from robots.kinematics import Command
 from robots.lidar import Scan
-from robots.spec import RobotSpec
+from robots.ray_shapes import nearest_hits
+from robots.spec import SPECS, RobotSpec
 from runner.sim import bodies, overlay, scenery
-from runner.sim.bodies import DriveMode, LoadedRobot, wheel_speeds
+from runner.sim.bodies import DriveMode, LoadedRobot, RayProfile, ray_profile, wheel_speeds
 from runner.sim.bullet import (
     RAY_BATCH,
     RAYS_ONLY_GROUP,
@@ -36,13 +37,15 @@ from runner.sim.bullet import (
 from runner.sim.errors import SimError
 from runner.sim.rays import Rays
 from runner.sim.scenery import FENCE, FLOOR, STATIC
-from worlds.scenario import MovingObstacle, Pose2D
+from worlds.scenario import BoxShape, MovingObstacle, Pose2D
 from worlds.world import World
 
 #: Gravity (m/s^2), switched on in the wheels drive only.
 GRAVITY = 9.81
 #: Contact points closer than this (m) count as touching; Bullet also keeps near misses.
 CONTACT_DEPTH = 1e-4
+#: The heights every known spec's lidar scans at.
+LIDAR_HEIGHTS = frozenset(float(s.lidar.mount_height) for s in SPECS.values())
 
 
 class Sim:
@@ -56,12 +59,17 @@ class Sim:
         drive: DriveMode = "kinematic",
         contacts: bool = True,
         fence: bool = True,
+        lidar_heights: Collection[float] = LIDAR_HEIGHTS,
     ) -> None:
         """Connect, set the step and gravity, and load the floor and the static mesh.
 
         With ``contacts`` off (kinematic drive only) robots take part in no physics contact:
-        rays still see them, FCL remains the judge of collisions, and a physics step no longer
-        pays for the robots' contact manifolds with the static mesh.
+        rays still see them, FCL remains the judge of collisions, and nothing needs stepping.
+        Robots and moving obstacles are then loaded to be drawn only, without collision
+        shapes, and rays hit their upright cylinders and boxes in closed form: Bullet's ray
+        test pays a convex cast for every body a ray passes near, even one filtered out.
+        A robot with any other shape at one of ``lidar_heights`` (where the fleet's lidars
+        scan; by default every known spec's) keeps its shapes for Bullet's ray test.
         """
         if drive not in ("kinematic", "wheels"):
             raise SimError(f"drive must be 'kinematic' or 'wheels', got {drive!r}")
@@ -86,6 +94,12 @@ class Sim:
         self._names: dict[int, str] = {}
         self._robots: dict[str, LoadedRobot] = {}
         self._moving: dict[str, tuple[int, float]] = {}  # name -> (body, centre height)
+        #: Where each robot and moving obstacle was last put, for the closed-form ray hits.
+        self._robot_poses: dict[str, Pose2D] = {}
+        self._mover_shapes: dict[str, tuple[MovingObstacle, Pose2D]] = {}
+        self._profiles: dict[str, RayProfile] = {}
+        self._stale: set[str] = set()  # robots drawn only whose body is not yet at its pose
+        self._lidar_heights = frozenset(float(z) for z in lidar_heights)
         #: A GUI's window shows the floor from the first step on, after the bodies it starts
         #: with are loaded.
         self._drawing_paused = self.gui
@@ -158,16 +172,23 @@ class Sim:
         """Load the spec's URDF standing at ``pose``; returns its body id."""
         c = self.client_id
         self._check_new(robot_id)
-        robot = bodies.load_robot(c, spec, pose, self.drive, self._floor, self._robot_filter)
+        profile = self._profiles.get(spec.name) or ray_profile(c, spec)
+        self._profiles[spec.name] = profile
+        drawn_only = not self.contacts and all(profile.plain_at(z) for z in self._lidar_heights)
+        robot = bodies.load_robot(
+            c, spec, pose, self.drive, self._floor, self._robot_filter, profile, drawn_only
+        )
         self._robots[robot_id] = robot
+        self._robot_poses[robot_id] = pose
         return self._register(robot_id, robot.body)
 
     def add_moving(self, ob: MovingObstacle, pose: Pose2D) -> int:
         """A kinematic box or cylinder for a moving obstacle, standing at ``pose``."""
         c = self.client_id
         self._check_new(ob.name)
-        body, z = bodies.add_moving(c, ob, pose)
+        body, z = bodies.add_moving(c, ob, pose, drawn_only=not self.contacts)
         self._moving[ob.name] = (body, z)
+        self._mover_shapes[ob.name] = (ob, pose)
         return self._register(ob.name, body)
 
     # ----------------------------------------------------------------------- poses
@@ -183,15 +204,22 @@ class Sim:
         """Put a robot at ``pose`` moving as the unicycle ``velocity`` (at rest when None).
 
         Contacts cached at the old pose are dropped; in the wheels mode the wheels spin to match.
+        Without contacts nothing is stepped, so a body at rest keeps no velocity to reset; and
+        a body drawn only in a client without a window has nobody to draw it and no shape to
+        meet, so it is moved when it is next read (:meth:`robot_pose`), not at every tick.
         """
         c, robot = self.client_id, self._robot(robot_id)
-        q = quaternion(pose.yaw)
-        arm = rotate(q, robot.com)
-        pb.resetBasePositionAndOrientation(
-            robot.body, (pose.x + arm[0], pose.y + arm[1], arm[2]), q, physicsClientId=c
-        )
+        self._robot_poses[robot_id] = pose
+        if robot.drawn_only and not self.gui and velocity is None:
+            self._stale.add(robot_id)
+            return
+        self._stale.discard(robot_id)
+        self._put(robot, pose)
         if self.contacts:
             set_groups(c, robot.body, robot.links, ROBOT_GROUP, ROBOT_MASK)
+        elif velocity is None:
+            return
+        arm = rotate(quaternion(pose.yaw), robot.com)
         v, omega = (0.0, 0.0) if velocity is None else (velocity.v, velocity.omega)
         cy, sy = math.cos(pose.yaw), math.sin(pose.yaw)
         linear = (v * cy - omega * arm[1], v * sy + omega * arm[0], 0.0)
@@ -200,11 +228,29 @@ class Sim:
             for joint, speed in zip(robot.joints, wheel_speeds(robot, v, omega), strict=True):
                 pb.resetJointState(robot.body, joint, 0.0, speed, physicsClientId=c)
 
+    def _put(self, robot: LoadedRobot, pose: Pose2D) -> None:
+        """Teleport the robot's body so its URDF frame stands at ``pose``."""
+        q = quaternion(pose.yaw)
+        arm = rotate(q, robot.com)
+        pb.resetBasePositionAndOrientation(
+            robot.body, (pose.x + arm[0], pose.y + arm[1], arm[2]), q, physicsClientId=self._client
+        )
+
+    def _fresh(self, robot_id: str) -> LoadedRobot:
+        """The loaded robot, its body moved to its last pose if that was put off."""
+        robot = self._robot(robot_id)
+        if robot_id in self._stale:
+            self._stale.discard(robot_id)
+            self._put(robot, self._robot_poses[robot_id])
+        return robot
+
     def remove_robot(self, robot_id: str) -> None:
         """Take a robot's body out of the world (it left the floor): nothing sees it after."""
         robot = self._robot(robot_id)
         pb.removeBody(robot.body, physicsClientId=self.client_id)
         del self._robots[robot_id]
+        del self._robot_poses[robot_id]
+        self._stale.discard(robot_id)
         body = self._bodies.pop(robot_id)
         self._names.pop(body, None)
 
@@ -215,21 +261,23 @@ class Sim:
         if entry is None:
             raise SimError(f"no moving obstacle {name!r} in the simulation")
         body, z = entry
+        self._mover_shapes[name] = (self._mover_shapes[name][0], pose)
         pb.resetBasePositionAndOrientation(
             body, (pose.x, pose.y, z), quaternion(pose.yaw), physicsClientId=c
         )
-        set_groups(c, body, (-1,), SCENERY_GROUP, SCENERY_MASK)
+        if self.contacts:
+            set_groups(c, body, (-1,), SCENERY_GROUP, SCENERY_MASK)
 
     def robot_pose(self, robot_id: str) -> Pose2D:
         """Where PyBullet has the robot: its URDF frame's floor position and heading."""
-        c, robot = self.client_id, self._robot(robot_id)
+        c, robot = self.client_id, self._fresh(robot_id)
         position, q = pb.getBasePositionAndOrientation(robot.body, physicsClientId=c)
         arm = rotate(q, robot.com)
         return Pose2D(position[0] - arm[0], position[1] - arm[1], yaw_of(q))
 
     def robot_velocity(self, robot_id: str) -> Command:
         """The robot's unicycle velocity as PyBullet has it: speed along heading, turn rate."""
-        c, robot = self.client_id, self._robot(robot_id)
+        c, robot = self.client_id, self._fresh(robot_id)
         _, q = pb.getBasePositionAndOrientation(robot.body, physicsClientId=c)
         (vx, vy, _), (wx, wy, wz) = pb.getBaseVelocity(robot.body, physicsClientId=c)
         ax, ay, az = rotate(q, robot.com)
@@ -258,13 +306,20 @@ class Sim:
         )
 
     def step(self, n: int = 1) -> None:
-        """Advance physics by ``n`` steps of ``physics_dt``."""
+        """Advance physics by ``n`` steps of ``physics_dt``.
+
+        Without contacts (kinematic drive) no body is moved by physics: robots are posed,
+        moving obstacles are massless and rays see bodies where they were put, so there is
+        nothing to step and the call only readies a GUI's window.
+        """
         c = self.client_id
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
             raise SimError(f"step count must be a non-negative integer, got {n!r}")
         if self._drawing_paused:
             overlay.show_floor(c, self.world)
             self._drawing_paused = False
+        if not self.contacts:
+            return
         for _ in range(n):
             pb.stepSimulation(physicsClientId=c)
 
@@ -283,6 +338,10 @@ class Sim:
         ray runs from ``radius + RAY_START_GAP`` to ``lidar.range`` from the centre, so the robot
         never sees itself (nor anything closer than that). Ranges are from the centre, inf
         without a hit. ``num_threads`` goes to PyBullet (0 lets Bullet choose).
+
+        Robots and movers drawn only (without contacts) are hit in closed form
+        (:mod:`robots.ray_shapes`), PyBullet's cast seeing the floor, the fence and the static
+        mesh; so every body in the world is still seen, each by its own shapes.
         """
         c = self.client_id
         if not len(robot_ids) == len(specs) == len(poses):
@@ -308,7 +367,42 @@ class Sim:
             if len(results) != hi - lo:
                 raise SimError(f"PyBullet answered {len(results)} of {hi - lo} rays")
             answers[lo:hi] = [(r[0], r[2]) for r in results]
-        return rays.scans(answers[:, 0] >= 0, answers[:, 1])
+        hit, fraction = answers[:, 0] >= 0, answers[:, 1]
+        discs, boxes = self._drawn_shapes({float(s.lidar.mount_height) for s in specs})
+        if len(discs) or len(boxes):
+            span = rays.far - rays.near
+            t = nearest_hits(
+                rays.offsets, rays.centres, rays.directions, rays.near, rays.far,
+                rays.starts[:, 2], discs, boxes,
+            )  # fmt: skip
+            nearer = t < np.where(hit, rays.near + fraction * span, np.inf)
+            hit = hit | nearer
+            fraction = np.where(nearer, (t - rays.near) / span, fraction)
+        return rays.scans(hit, fraction)
+
+    def _drawn_shapes(self, heights: set[float]) -> tuple[np.ndarray, np.ndarray]:
+        """The discs (K, 5) and boxes (M, 7) of every body drawn only, where they stand now."""
+        discs, boxes = [], []
+        for rid, robot in self._robots.items():
+            if not robot.drawn_only:
+                continue
+            if not all(robot.profile.plain_at(z) for z in heights):
+                raise SimError(f"robot {rid!r} has shapes at a lidar's height that only "
+                               "PyBullet's ray test can see: scan with contacts on")  # fmt: skip
+            discs.append(robot.profile.discs_at(self._robot_poses[rid]))
+        if not self.contacts:
+            for ob, pose in self._mover_shapes.values():
+                shape = ob.shape
+                if isinstance(shape, BoxShape):
+                    hx, hy, h = 0.5 * shape.size[0], 0.5 * shape.size[1], shape.size[2]
+                    boxes.append((pose.x, pose.y, pose.yaw, hx, hy, 0.0, float(h)))
+                else:
+                    r, h = float(shape.radius), float(shape.height)
+                    discs.append(np.array([[pose.x, pose.y, r, 0.0, h]]))
+        return (
+            np.vstack(discs) if discs else np.empty((0, 5)),
+            np.array(boxes, dtype=float).reshape(-1, 7),
+        )
 
     # ----------------------------------------------------------------------- contacts
 
