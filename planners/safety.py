@@ -20,9 +20,8 @@ import numpy as np
 
 from planners.local_types import Command
 from planners.outcomes import EventKind
-from planners.safety_kernel import free_distance_kernel
+from planners.safety_kernel import check_kernel, fleet_check_kernel
 from robots.kinematics import UnicycleLimits, limit_command
-from robots.lidar import LidarModel
 from worlds.scenario import Pose2D
 
 #: Speeds below this (m/s) count as standing still.
@@ -66,13 +65,17 @@ class SafetyMap:
     true surface; built once per world, shared by its robots."""
 
     def __init__(self, segments: np.ndarray) -> None:
-        """Keep the (S, 4) segments, with the lidar model's range prefilter over them."""
-        self._model = LidarModel(np.asarray(segments, dtype=float).reshape(-1, 4))
-        self.segments = self._model.segments
+        """Keep the (S, 4) segments and their bounding boxes (for the range prefilter)."""
+        self.segments = np.ascontiguousarray(np.asarray(segments, dtype=float).reshape(-1, 4))
+        s = self.segments
+        self.lo = np.ascontiguousarray(np.minimum(s[:, :2], s[:, 2:]))
+        self.hi = np.ascontiguousarray(np.maximum(s[:, :2], s[:, 2:]))
 
-    def near(self, x: float, y: float, reach: float) -> np.ndarray:
-        """(K, 4) the segments whose bounding box meets the square of half-side ``reach``."""
-        return self._model.segments_near(x, y, reach)
+
+_NO_SEGMENTS = SafetyMap(np.empty((0, 4)))
+_NO_DISCS = np.empty((0, 3))
+_NO_PLANES = np.empty((0, 4))
+_KINDS: tuple[EventKind | None, ...] = (None, EventKind.SAFETY_SLOW, EventKind.SAFETY_STOP)
 
 
 def bisectors(here: np.ndarray, others: np.ndarray) -> np.ndarray:
@@ -89,7 +92,8 @@ def bisectors(here: np.ndarray, others: np.ndarray) -> np.ndarray:
 
 
 class SafetyLayer:
-    """One robot's safety layer."""
+    """One robot's safety layer; each check is one compiled call
+    (:mod:`planners.safety_kernel`)."""
 
     def __init__(
         self,
@@ -105,6 +109,14 @@ class SafetyLayer:
         self.dt = float(dt)
         self.params = params
         self.static = static
+        self._map = static if static is not None else _NO_SEGMENTS
+        self._limits = np.array(
+            [limits.min_speed, limits.max_speed, limits.max_accel, limits.max_yaw_rate,
+             limits.max_yaw_accel], dtype=np.float64,
+        )  # fmt: skip
+        self._layer = np.array(
+            [self.dt, params.step, params.margin, self.radius, STILL], dtype=np.float64
+        )
 
     def stopping_distance(self, v: float) -> float:
         """How far (m) the robot travels in one tick at ``v`` and then braking to a stop."""
@@ -124,86 +136,55 @@ class SafetyLayer:
         found room to stop). ``points`` (N, 2) are sensed obstacle points, ``discs`` (K, 3)
         robots standing still (x, y, r), ``planes`` (P, 4) the bisectors to moving robots
         (see :func:`bisectors`)."""
-        lim, dt = self.limits, self.dt
-        reached = limit_command(cmd, velocity, lim, dt)
-        if reached.v <= STILL:
-            return Verdict(cmd)
-        reach = self.stopping_distance(reached.v) + self.params.step
-        obstacles = self._obstacles(pose, points, discs, planes, reach)
-        free = self._free_distance(pose, reached, obstacles, reach)
-        if self.stopping_distance(reached.v) <= free:
-            return Verdict(cmd)
-        a = lim.max_accel
-        safe = a * (math.sqrt(dt * dt + 2.0 * free / a) - dt) if free > 0 else 0.0
-        braking = max(lim.min_speed, velocity.v - a * dt)
-        if safe >= max(braking, STILL):
-            slowed = Command(safe, cmd.omega)
-            driven = limit_command(slowed, velocity, lim, dt)
-            # A slower speed at the same turn rate is a tighter arc: check the one driven.
-            if self.stopping_distance(driven.v) <= self._free_distance(
-                pose, driven, obstacles, reach
-            ):
-                return Verdict(slowed, EventKind.SAFETY_SLOW, free, reached.v)
-        return Verdict(self._brake(velocity, braking), EventKind.SAFETY_STOP, free, reached.v)
-
-    def _brake(self, velocity: Command, braking: float) -> Command:
-        """Brake as hard as the robot can along the arc it drives now: the curvature kept,
-        so it stays on the path the last check found room to stop on."""
-        if velocity.v <= STILL or braking <= STILL:
-            return Command(0.0, 0.0)
-        return Command(0.0, velocity.omega * braking / velocity.v)
-
-    def _obstacles(
-        self,
-        pose: Pose2D,
-        points: np.ndarray,
-        discs: np.ndarray | None,
-        planes: np.ndarray | None,
-        reach: float,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Everything within reach: (N, 3) discs (sensed points with r = 0, robots standing
-        still), (S, 4) the static map's segments and (P, 4) the bisectors to moving robots."""
-        reach_all = reach + self.radius + self.params.margin
-        parts = []
-        if len(points):
-            close = np.hypot(points[:, 0] - pose.x, points[:, 1] - pose.y) <= reach_all
-            parts.append(np.column_stack([points[close], np.zeros(int(close.sum()))]))
-        if discs is not None and len(discs):
-            d = np.asarray(discs, dtype=float)
-            close = np.hypot(d[:, 0] - pose.x, d[:, 1] - pose.y) <= reach_all + d[:, 2]
-            parts.append(d[close])
-        found = np.vstack(parts) if parts else np.empty((0, 3))
-        segments = self.static.near(pose.x, pose.y, reach_all) if self.static else np.empty((0, 4))
-        near_planes = np.empty((0, 4))
-        if planes is not None and len(planes):
-            p = np.asarray(planes, dtype=float)
-            near_planes = p[_plane_gaps(np.array([[pose.x, pose.y]]), p)[0] <= reach_all]
-        return found, segments, near_planes
-
-    def _free_distance(
-        self,
-        pose: Pose2D,
-        reached: Command,
-        obstacles: tuple[np.ndarray, np.ndarray, np.ndarray],
-        reach: float,
-    ) -> float:
-        """Arc length (m) the robot can drive along the command's arc before it would come
-        closer than the margin to anything it is not already closer to."""
-        discs, segments, planes = obstacles
-        if len(discs) == 0 and len(segments) == 0 and len(planes) == 0:
-            return math.inf
-        return free_distance_kernel(
-            pose.x, pose.y, pose.yaw, reached.omega / reached.v, self.params.step, reach,
-            self.radius, self.params.margin, discs, segments, planes,
+        self._check_finite(velocity, cmd)
+        m = self._map
+        out = check_kernel(
+            pose.x, pose.y, pose.yaw, velocity.v, velocity.omega, cmd.v, cmd.omega,
+            self._limits, self._layer, _rows(points, 2), _rows(discs, 3), _rows(planes, 4),
+            m.segments, m.lo, m.hi,
         )  # fmt: skip
+        return _verdict(cmd, out)
+
+    def check_in_fleet(
+        self, pose: Pose2D, velocity: Command, cmd: Command, points: np.ndarray,
+        fleet: np.ndarray, index: int, neighbour_range: float,
+    ) -> Verdict:  # fmt: skip
+        """:meth:`check` for robot ``index`` of a fleet array (x, y, yaw, v, radius,
+        on_floor, active): the other robots on the floor within ``neighbour_range`` are
+        discs when still and bisectors when moving, found in the same compiled call."""
+        self._check_finite(velocity, cmd)
+        m = self._map
+        out = fleet_check_kernel(
+            pose.x, pose.y, pose.yaw, velocity.v, velocity.omega, cmd.v, cmd.omega,
+            self._limits, self._layer, _rows(points, 2), fleet, index, neighbour_range,
+            m.segments, m.lo, m.hi,
+        )  # fmt: skip
+        return _verdict(cmd, out)
+
+    def _check_finite(self, velocity: Command, cmd: Command) -> None:
+        """A NaN or infinite command or velocity is the limits' error, as it would be."""
+        if not (
+            math.isfinite(cmd.v)
+            and math.isfinite(cmd.omega)
+            and math.isfinite(velocity.v)
+            and math.isfinite(velocity.omega)
+        ):
+            limit_command(cmd, velocity, self.limits, self.dt)
 
 
-def _plane_gaps(centres: np.ndarray, planes: np.ndarray) -> np.ndarray:
-    """(M, P) distance from each centre to each bisector, on the centre's own side."""
-    if len(planes) == 0:
-        return np.empty((len(centres), 0))
-    rel = planes[None, :, :2] - centres[:, None, :]
-    return (rel * planes[None, :, 2:]).sum(axis=2)
+def _rows(a: np.ndarray | None, width: int) -> np.ndarray:
+    """``a`` as a C-contiguous float64 (K, width) array; None is no rows."""
+    if a is None:
+        return _NO_DISCS if width == 3 else _NO_PLANES if width == 4 else np.empty((0, width))
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, width))
+
+
+def _verdict(cmd: Command, out: tuple[int, float, float, float, float]) -> Verdict:
+    """The kernel's (kind, v, omega, free, asked) as a :class:`Verdict`."""
+    kind, v, omega, free, asked = out
+    if kind == 0:
+        return Verdict(cmd)
+    return Verdict(Command(v, omega), _KINDS[kind], free, asked)
 
 
 def warm_up() -> None:
@@ -213,3 +194,7 @@ def warm_up() -> None:
     disc = np.array([[0.0, 1.0, 0.3]])
     plane = bisectors(np.zeros(2), np.array([[0.0, -1.0]]))
     layer.check(Pose2D(0.0, 0.0, 0.0), Command(1.0, 0.0), Command(1.0, 0.5), point, disc, plane)
+    fleet = np.array([[0.0, 0.0, 0.0, 1.0, 0.3, 1.0, 1.0], [0.0, 1.0, 0.0, 0.0, 0.3, 1.0, 0.0]])
+    layer.check_in_fleet(
+        Pose2D(0.0, 0.0, 0.0), Command(1.0, 0.0), Command(1.0, 0.5), point, fleet, 0, 5.0
+    )

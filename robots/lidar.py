@@ -196,26 +196,42 @@ def cluster_points(
     adjacent to beam 0, so an obstacle straddling the heading keeps one label. A beam without
     a hit separates obstacles. Labels are numbered in beam order from beam 0.
     """
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    beams = np.asarray(beam_index).reshape(-1)
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    beams = np.ascontiguousarray(np.asarray(beam_index).reshape(-1), dtype=np.int64)
     if len(pts) != len(beams):
         raise ValueError(f"{len(pts)} points but {len(beams)} beam indices")
     if not (math.isfinite(gap) and gap > 0):
         raise ValueError(f"gap must be positive, got {gap}")
     if n_beams <= 0:
         raise ValueError(f"n_beams must be positive, got {n_beams}")
-    if len(pts) == 0:
-        return np.empty(0, dtype=np.int64)
-    if np.any(beams < 0) or np.any(beams >= n_beams):
+    labels, ok = _cluster_kernel(pts, beams, int(n_beams), float(gap))
+    if not ok:
         raise ValueError(f"beam indices must be in [0, {n_beams})")
-    order = np.argsort(beams, kind="stable")
-    sorted_labels = _cluster_sorted(
-        np.ascontiguousarray(pts[order]), np.ascontiguousarray(beams[order], dtype=np.int64),
-        int(n_beams), float(gap),
-    )  # fmt: skip
-    labels = np.empty(len(pts), dtype=np.int64)
-    labels[order] = sorted_labels
     return labels
+
+
+@numba.njit(cache=True)
+def _cluster_kernel(
+    p: np.ndarray, b: np.ndarray, n_beams: int, gap: float
+) -> tuple[np.ndarray, bool]:
+    """Labels in the points' own order, and False when a beam index is out of range: one
+    compiled call per scan (scans come in beam order, so the stable sort is mostly skipped)."""
+    n = p.shape[0]
+    ordered = True
+    for i in range(n):
+        if b[i] < 0 or b[i] >= n_beams:
+            return np.empty(0, np.int64), False
+        if i > 0 and b[i] < b[i - 1]:
+            ordered = False
+    if n == 0:
+        return np.empty(0, np.int64), True
+    if ordered:
+        return _cluster_sorted(p, b, n_beams, gap), True
+    order = np.argsort(b, kind="mergesort")
+    sorted_labels = _cluster_sorted(p[order], b[order], n_beams, gap)
+    labels = np.empty(n, np.int64)
+    labels[order] = sorted_labels
+    return labels, True
 
 
 @numba.njit(cache=True)

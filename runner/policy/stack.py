@@ -31,7 +31,7 @@ from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import STOP, Command
 from planners.outcomes import EventKind
 from planners.registry import make_planner
-from planners.safety import SafetyLayer, SafetyMap, SafetyParams, bisectors
+from planners.safety import SafetyLayer, SafetyMap, SafetyParams
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
 from runner.env import FleetEnv
@@ -315,25 +315,15 @@ class PlannerStack:
         ok[i] = False
         return int(np.where(ok, gap, np.inf).argmin()) if ok.any() else NOBODY
 
-    def _neighbours(self, rid: str, fleet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The other robots on the floor near ``rid``: still ones as discs (x, y, r), moving
-        ones as the bisectors both keep to (see planners.safety.bisectors)."""
-        i = self._index[rid]
-        here = fleet[i, :2]
-        near = _near(i, fleet)
-        still = near & (fleet[:, 6] == 0)
-        moving = near & (fleet[:, 6] > 0)
-        discs = fleet[still][:, [0, 1, 4]]
-        return discs, bisectors(here, fleet[moving, :2])
-
     def _guard(
         self, rid: str, t: float, pose: Pose2D, velocity: Command, cmd: Command,
         points: np.ndarray, fleet: np.ndarray,
     ) -> Command:  # fmt: skip
         """The command through the robot's safety layer; a new intervention is an event."""
         c0 = time.perf_counter()
-        discs, planes = self._neighbours(rid, fleet)
-        verdict = self.safety[rid].check(pose, velocity, cmd, points, discs, planes)
+        verdict = self.safety[rid].check_in_fleet(
+            pose, velocity, cmd, points, fleet, self._index[rid], NEIGHBOUR_RANGE
+        )
         self.safety_seconds += time.perf_counter() - c0
         last = self._last_intervention[rid]
         if verdict.kind is EventKind.SAFETY_STOP:
