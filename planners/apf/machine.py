@@ -17,6 +17,7 @@ without annealing and the virtual target.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ from planners.apf.escape import anneal_escape, lead
 from planners.apf.params import ApfParams
 from planners.apf.scan_geometry import EPS, densified, norm
 from planners.apf.shaping import braked_command, shaped_force, stop_command
+from planners.apf.tick_kernel import PARAM_NAMES, apf_tick_kernel
 from planners.apf.virtual_target import BoundaryFollower, Trap, virtual_target
 from planners.fields import nearest_per_obstacle
 from planners.local_types import Command, LocalEvent, LocalObservation
@@ -86,6 +88,18 @@ class ApfPlanner:
     _traps: list[Trap] = field(default_factory=list, init=False)
     _follower: BoundaryFollower = field(default_factory=BoundaryFollower, init=False)
     _follow_trap: Trap | None = field(default=None, init=False)
+    #: The parameters and limits as the compiled tick reads them (see :meth:`_plain_step`).
+    _tick_params: np.ndarray = field(init=False, repr=False)
+    _limits: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        """Lay the parameters out for the compiled tick."""
+        self._tick_params = tick_params(self.params)
+        lim = self.limits
+        self._limits = np.array(
+            [lim.min_speed, lim.max_speed, lim.max_accel, lim.max_yaw_rate, lim.max_yaw_accel],
+            dtype=np.float64,
+        )
 
     @property
     def mode(self) -> Mode:
@@ -116,6 +130,8 @@ class ApfPlanner:
         events: list[LocalEvent] = []
         if self._mode in (Mode.DONE, Mode.GAVE_UP):
             return self._stop(obs), events
+        if self._mode is Mode.APF and self._temp_target is None:
+            return self._plain_step(obs, x, goal, events), events
         to_goal = float(np.linalg.norm(goal - x))
         if to_goal <= self.params.goal_tolerance:
             self._mode = Mode.DONE
@@ -133,6 +149,33 @@ class ApfPlanner:
             tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f), "stalled": 1.0})
             return self._turn_round(tick), events
         return self._drive(obs, f), events
+
+    def _plain_step(
+        self, obs: LocalObservation, x: np.ndarray, goal: np.ndarray, events: list[LocalEvent]
+    ) -> Command:
+        """:meth:`step` in ``APF`` mode with no temporary target: the field and the braked
+        command from one compiled call; only a minimum goes on to the escapes."""
+        out = apf_tick_kernel(
+            obs.pose.x, obs.pose.y, obs.pose.yaw, obs.velocity.v, obs.velocity.omega,
+            float(obs.target[0]), float(obs.target[1]), float(goal[0]), float(goal[1]),
+            _points(obs.points), _labels(obs.clusters), self._tick_params, self._limits,
+            self.dt,
+        )  # fmt: skip
+        to_goal, fx, fy, stopped, v, omega, points, clusters, nearest = out
+        if to_goal <= self.params.goal_tolerance:
+            self._mode = Mode.DONE
+            events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, (float(x[0]), float(x[1]))))
+            return self._stop(obs)
+        f = np.array((fx, fy))
+        on_path = tuple(obs.target) != tuple(obs.goal)
+        if self._is_minimum(obs.time, x, goal, f, to_goal, on_path):
+            if len(obs.points) >= 2:
+                obs = dataclasses.replace(obs, points=points, clusters=clusters)
+            tick = _Tick(obs, x, goal, nearest, events)
+            tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f)})
+            return self._escape(tick)
+        self._last_force = np.zeros(2) if stopped else f
+        return Command(v, omega)
 
     def _target(self, tick: _Tick) -> np.ndarray:
         """Where to head this tick: the temporary target while it holds, else the
@@ -311,3 +354,23 @@ class ApfPlanner:
             return self._stop(obs)
         self._last_force = f
         return braked_command(self.params, obs, f, self.limits, self.dt)
+
+
+def tick_params(p: ApfParams) -> np.ndarray:
+    """The values :func:`planners.apf.tick_kernel.apf_tick_kernel` reads, in
+    :data:`~planners.apf.tick_kernel.PARAM_NAMES` order."""
+    fp = p.field_params
+    values = {**{f.name: getattr(fp, f.name) for f in dataclasses.fields(fp)},
+              **{f.name: getattr(p, f.name) for f in dataclasses.fields(p)}}  # fmt: skip
+    values["improved"] = 1.0 if fp.repulsion == "improved" else 0.0
+    return np.array([float(values[name]) for name in PARAM_NAMES], dtype=np.float64)
+
+
+def _points(points: np.ndarray) -> np.ndarray:
+    """Sensed points as the compiled tick takes them: C-contiguous float64 (N, 2)."""
+    return np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+
+
+def _labels(clusters: np.ndarray) -> np.ndarray:
+    """Cluster labels as the compiled tick takes them: C-contiguous int64."""
+    return np.ascontiguousarray(clusters, dtype=np.int64)

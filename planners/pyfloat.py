@@ -1,0 +1,97 @@
+"""The interpreter's and numpy's float results, in compiled (numba) code: kernels that
+replace Python steps must round as those steps did, or the fleet's decisions drift.
+
+CPython's ``math.hypot`` is its own correctly rounded algorithm (not libm's, which numba's
+``math.hypot`` calls); numpy's dot of two 2-vectors (``a @ b``, ``np.linalg.norm``) goes
+through OpenBLAS, whose kernel here fuses the second product into the first
+(``fma(a1, b1, a0 * b0)``); Python's ``min`` and ``max`` keep the first argument on ties.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+from numba import types
+from numba.extending import intrinsic
+
+_DBL_MIN = 2.2250738585072014e-308
+
+
+@intrinsic
+def fma(typingctx, a, b, c):  # type: ignore[no-untyped-def]
+    """``a * b + c`` rounded once (LLVM's fma)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+@numba.njit(cache=True, inline="always")
+def py_min(a: float, b: float) -> float:
+    """Python's ``min(a, b)``: ``a`` unless ``b`` is smaller."""
+    return b if b < a else a
+
+
+@numba.njit(cache=True, inline="always")
+def py_max(a: float, b: float) -> float:
+    """Python's ``max(a, b)``: ``a`` unless ``b`` is larger."""
+    return b if b > a else a
+
+
+@numba.njit(cache=True)
+def py_hypot(x: float, y: float) -> float:
+    """CPython's ``math.hypot(x, y)`` (Modules/mathmodule.c, vector_norm), bit for bit for
+    every input but subnormal ones."""
+    ax, ay = abs(x), abs(y)
+    if math.isinf(ax) or math.isinf(ay):
+        return math.inf
+    if math.isnan(ax) or math.isnan(ay):
+        return math.nan
+    top = py_max(ax, ay)
+    if top == 0.0:
+        return top
+    _, max_e = math.frexp(top)
+    if max_e < -1023:
+        return _DBL_MIN * _scaled_norm(x / _DBL_MIN, y / _DBL_MIN, top / _DBL_MIN)
+    return _scaled_norm(x, y, top)
+
+
+@numba.njit(cache=True)
+def _scaled_norm(x: float, y: float, top: float) -> float:
+    """vector_norm's compensated sum of squares with its square-root correction."""
+    _, max_e = math.frexp(top)
+    scale = math.ldexp(1.0, -max_e)
+    csum, frac1, frac2 = 1.0, 0.0, 0.0
+    for v in (x, y):
+        s = v * scale
+        hi = s * s
+        lo = fma(s, s, -hi)
+        total = csum + hi
+        frac2 += (csum - total) + hi
+        csum = total
+        frac1 += lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    hi = -h * h
+    lo = fma(-h, h, -hi)
+    total = csum + hi
+    frac2 += (csum - total) + hi
+    csum = total
+    frac1 += lo
+    r = csum - 1.0 + (frac1 + frac2)
+    h += r / (2.0 * h)
+    return h / scale
+
+
+@numba.njit(cache=True, inline="always")
+def np_dot2(a0: float, a1: float, b0: float, b1: float) -> float:
+    """numpy's ``(a0, a1) @ (b0, b1)``."""
+    return fma(a1, b1, a0 * b0)
+
+
+@numba.njit(cache=True, inline="always")
+def np_norm2(a0: float, a1: float) -> float:
+    """numpy's ``np.linalg.norm((a0, a1))``."""
+    return math.sqrt(fma(a1, a1, a0 * a0))
