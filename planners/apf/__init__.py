@@ -5,7 +5,8 @@
 - :mod:`.shaping`: the field as the robot drives by it, and braking;
 - :mod:`.escape`: walks down the field and the annealing escape;
 - :mod:`.virtual_target`: the virtual target point and boundary following;
-- :mod:`.scan_geometry` and :mod:`.kernels`: questions about the sensed scan.
+- :mod:`.scan_geometry` and :mod:`.kernels`: questions about the sensed scan;
+- :mod:`.tick_kernel`: the plain ``APF`` tick (field and braked command) as one compiled call.
 """
 
 from planners.apf.machine import ApfPlanner, Mode
