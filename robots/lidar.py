@@ -186,6 +186,73 @@ class LidarModel:
         return Scan(angles, ranges, points.reshape(-1, 2), index.astype(np.int64))
 
 
+def static_ranges(
+    model: LidarModel, poses: Sequence[Pose2D], specs: Sequence[LidarSpec]
+) -> list[np.ndarray]:
+    """Each pose's ranges against the model's fixed segments alone (inf without a hit): the
+    same numbers as :meth:`LidarModel.scan` with no extras, for many robots in one
+    compiled pass."""
+    beams = np.array([int(s.beams) for s in specs], dtype=np.int64)
+    if np.any(beams <= 0):
+        raise ValueError(f"lidar beams must be positive, got {beams.tolist()}")
+    offsets = np.concatenate([[0], np.cumsum(beams)])
+    owner = np.repeat(np.arange(len(specs)), beams)
+    angles = (np.arange(offsets[-1]) - offsets[owner]) * (2.0 * math.pi / beams[owner])
+    pose = np.array([(p.x, p.y, p.yaw) for p in poses], dtype=float).reshape(-1, 3)
+    world = pose[owner, 2] + angles
+    reach = np.array([float(s.range) for s in specs], dtype=float)
+    t = _static_hits(
+        offsets, np.ascontiguousarray(pose[:, :2]), np.cos(world), np.sin(world), reach,
+        model.segments, model._lo, model._hi,
+    )  # fmt: skip
+    return [np.where(t[a:b] <= r, t[a:b], np.inf)
+            for a, b, r in zip(offsets[:-1], offsets[1:], reach, strict=True)]  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _static_hits(
+    offsets: np.ndarray,
+    origins: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    reach: np.ndarray,
+    seg: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> np.ndarray:
+    """Nearest segment hit per ray, robot by robot over the segments in its range square;
+    the arithmetic of :func:`_segment_hits`, term for term."""
+    out = np.full(len(dx), np.inf)
+    near = np.empty(len(seg), dtype=np.int64)
+    for k in range(len(offsets) - 1):
+        ox, oy, r = origins[k, 0], origins[k, 1], reach[k]
+        n = 0
+        for j in range(len(seg)):
+            if (
+                lo[j, 0] <= ox + r
+                and hi[j, 0] >= ox - r
+                and lo[j, 1] <= oy + r
+                and hi[j, 1] >= oy - r
+            ):
+                near[n] = j
+                n += 1
+        for i in range(offsets[k], offsets[k + 1]):
+            best = np.inf
+            for q in range(n):
+                s = seg[near[q]]
+                ex, ey = s[2] - s[0], s[3] - s[1]
+                wx, wy = s[0] - ox, s[1] - oy
+                denom = dx[i] * ey - dy[i] * ex
+                if not abs(denom) > _PARALLEL_EPS:
+                    continue
+                t = (wx * ey - wy * ex) / denom
+                u = (wx * dy[i] - wy * dx[i]) / denom
+                if t >= 0.0 and u >= 0.0 and u <= 1.0 and t < best:
+                    best = t
+            out[i] = best
+    return out
+
+
 def cluster_points(
     points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float
 ) -> np.ndarray:

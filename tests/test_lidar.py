@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from robots.lidar import LidarModel, cluster_points, polygon_edges
+from robots.lidar import LidarModel, cluster_points, polygon_edges, static_ranges
 from robots.spec import LidarSpec
 from worlds.scenario import BoxShape, CylinderShape, PolygonShape, Pose2D, StaticObstacle
 
@@ -190,3 +190,20 @@ def test_clustering_rejects_bad_inputs() -> None:
         cluster_points(pts, np.array([0]), 36, 0.5)
     with pytest.raises(ValueError, match="gap"):
         cluster_points(pts, np.array([0, 1]), 36, 0.0)
+
+
+def test_static_ranges_of_many_robots_equal_each_robot_s_own_scan() -> None:
+    """The batched, compiled static sweep gives the very numbers of one scan per robot."""
+    rng = np.random.default_rng(8)
+    boxes = [
+        StaticObstacle(f"b{i}", BoxShape((rng.uniform(0.5, 3), rng.uniform(0.3, 1), 1.0)),
+                       Pose2D(*rng.uniform(0, 20, 2), rng.uniform(-3, 3)))
+        for i in range(25)
+    ]  # fmt: skip
+    model = LidarModel.from_obstacles(boxes)
+    specs = [LidarSpec(36, 3.5), LidarSpec(72, 8.0), LidarSpec(5, 30.0)] * 4
+    poses = [Pose2D(*rng.uniform(-2, 22, 2), rng.uniform(-4, 4)) for _ in specs]
+    batched = static_ranges(model, poses, specs)
+    for pose, spec, ranges in zip(poses, specs, batched, strict=True):
+        np.testing.assert_array_equal(ranges, model.scan(pose, spec).ranges)
+    assert sum(np.isfinite(r).sum() for r in batched) > 50

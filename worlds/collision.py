@@ -44,6 +44,8 @@ class CollisionScene:
         self._robot_objects: list[fcl.CollisionObject] = []
         self._robot_geoms: list[fcl.CollisionGeometry] = []
         self._robot_xyz = np.zeros((0, 3))  # centres; z is half the robot's height
+        #: Per robot, its centre at its last static distance query and that query's answer.
+        self._static_seen: list[tuple[list[float], float, object] | None] = []
         self._robot_radius = np.zeros(0)
         self._moving: dict[str, tuple[fcl.CollisionObject, float]] = {}  # name -> (obj, centre z)
         # name -> [x, y, yaw, half x, half y] of a box, or [x, y, yaw, radius, -1] of a cylinder
@@ -128,9 +130,13 @@ class CollisionScene:
         xyz = self._robot_xyz
         if xy.shape != (len(xyz), 2):
             raise ValueError(f"expected ({len(xyz)}, 2) positions, got {xy.shape}")
+        moved = np.flatnonzero((xyz[:, :2] != xy).any(axis=1)).tolist()
+        if not moved:
+            return
         xyz[:, :2] = xy
-        for obj, p in zip(self._robot_objects, xyz, strict=True):
-            obj.setTranslation(p)
+        objects = self._robot_objects
+        for i in moved:
+            objects[i].setTranslation(xyz[i])
         self._dirty = True
 
     def set_moving_pose(self, name: str, x: float, y: float, yaw: float = 0.0) -> None:
@@ -151,9 +157,11 @@ class CollisionScene:
     def robot_static_distances(self) -> StaticDistances:
         """Every robot's surface distance to the nearest static obstacle, and that point.
 
-        One FCL broadphase distance query per robot against the static tree. Robots in
-        contact get distance 0; their point comes from a second, signed query (penetration
-        witness) or, inside a polygon or mesh, is the robot's centre.
+        One FCL broadphase distance query per robot against the static tree, made again only
+        for robots that moved since their last one (a robot waiting in a queue keeps its
+        answer: the static tree never changes). Robots in contact get distance 0; their point
+        comes from a second, signed query (penetration witness) or, inside a polygon or mesh,
+        is the robot's centre.
         """
         n = len(self._robot_objects)
         static = self.static
@@ -166,15 +174,25 @@ class CollisionScene:
         dists = [0.0] * n
         pts: list[object] = [None] * n
         contacts = []
+        seen = self._static_seen
+        seen.extend([None] * (n - len(seen)))
+        xy = self._robot_xyz[:, :2].tolist()
         for i, (obj, geom) in enumerate(zip(self._robot_objects, self._robot_geoms, strict=True)):
+            last = seen[i]
+            if last is not None and last[0] == xy[i]:
+                dists[i], pts[i] = last[1], last[2]
+                continue
             data.done = False
             result.min_distance = BIG
             distance(obj, data, callback)
             d = result.min_distance
-            if d <= 0:
-                contacts.append(i)
             dists[i] = d
             pts[i] = result.nearest_points[1] if result.o1 is geom else result.nearest_points[0]
+            if d <= 0:
+                contacts.append(i)
+                seen[i] = None
+            else:
+                seen[i] = (xy[i], d, pts[i])
         distances = np.array(dists)
         points = np.array(pts).reshape(n, 3)[:, :2]
         for i in contacts:

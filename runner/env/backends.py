@@ -15,7 +15,8 @@ from typing import Literal, Protocol
 import numpy as np
 
 from planners.local_types import Command
-from robots.lidar import LidarModel, Scan
+from robots.lidar import LidarModel, Scan, static_ranges
+from robots.ray_shapes import nearest_hits
 from robots.spec import RobotSpec
 from runner.sim import DriveMode, Sim
 from runner.sim.simulation import LIDAR_HEIGHTS
@@ -132,7 +133,8 @@ class PybulletBackend:
 
 class PlanarBackend:
     """A plane: the lidar model over the obstacles' footprints and the floor's edge, other
-    robots as discs and moving obstacles as discs or box outlines. No physics."""
+    robots as discs and moving obstacles as discs or boxes. No physics. A robot does not see
+    a body its own centre is inside (as PyBullet's ray test does not)."""
 
     def __init__(self, world: World) -> None:
         """The lidar model of the world's static obstacles and the floor's four edges."""
@@ -176,28 +178,53 @@ class PlanarBackend:
     def scan(
         self, robot_ids: Sequence[str], specs: Sequence[RobotSpec], poses: Sequence[Pose2D]
     ) -> list[Scan]:
-        """Each robot's sweep against the static outlines plus everything else on the floor."""
-        circles, segments = self._moving_shapes()
-        out = []
-        for robot_id, spec, pose in zip(robot_ids, specs, poses, strict=True):
-            others = [c for rid, c in circles if rid != robot_id]
-            out.append(self.lidar.scan(pose, spec.lidar, others, segments))
-        return out
+        """Each robot's sweep against the static outlines plus everything else on the floor:
+        the outlines per robot, the discs and boxes for the whole batch in closed form
+        (:mod:`robots.ray_shapes`, each robot testing only what is within its range)."""
+        if not poses:
+            return []
+        statics = static_ranges(self.lidar, poses, [s.lidar for s in specs])
+        discs, boxes = self._moving_shapes()
+        beams = np.array([len(r) for r in statics])
+        offsets = np.concatenate([[0], np.cumsum(beams)])
+        owner = np.repeat(np.arange(len(statics)), beams)
+        angles = (np.arange(offsets[-1]) - offsets[owner]) * (2.0 * math.pi / beams[owner])
+        pose = np.array([(p.x, p.y, p.yaw) for p in poses])[owner]
+        world = pose[:, 2] + angles
+        far = np.array([float(s.lidar.range) for s in specs])[owner]
+        t = nearest_hits(
+            offsets, pose[:, :2], np.column_stack([np.cos(world), np.sin(world)]),
+            np.zeros(len(angles)), far, np.zeros(len(angles)), discs, boxes,
+        )  # fmt: skip
+        return [
+            _sweep(ranges, t[lo:hi], angles[lo:hi], p)
+            for ranges, lo, hi, p in zip(statics, offsets[:-1], offsets[1:], poses, strict=True)
+        ]
 
-    def _moving_shapes(self) -> tuple[list[tuple[str, tuple[float, float, float]]], np.ndarray]:
-        """Robots and round movers as (owner, (x, y, r)) discs; box movers as edges."""
-        circles = [(rid, (p.x, p.y, r)) for rid, (r, p) in self._robots.items()]
-        edges = []
-        for name, (ob, p) in self._movers.items():
+    def _moving_shapes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Robots and round movers as discs (x, y, r, z span); box movers as boxes."""
+        discs = [(p.x, p.y, r, 0.0, 1.0) for r, p in self._robots.values()]
+        boxes = []
+        for ob, p in self._movers.values():
             if isinstance(ob.shape, BoxShape):
-                edges.append(box_edges(p, ob.shape.size[0], ob.shape.size[1]))
+                hx, hy = 0.5 * ob.shape.size[0], 0.5 * ob.shape.size[1]
+                boxes.append((p.x, p.y, p.yaw, hx, hy, 0.0, 1.0))
             else:
-                circles.append((name, (p.x, p.y, float(ob.shape.radius))))
-        segments = np.vstack(edges) if edges else np.empty((0, 4))
-        return circles, segments
+                discs.append((p.x, p.y, float(ob.shape.radius), 0.0, 1.0))
+        return np.array(discs, dtype=float).reshape(-1, 5), np.array(boxes).reshape(-1, 7)
 
     def close(self) -> None:
         """Nothing to release."""
+
+
+def _sweep(static: np.ndarray, moving: np.ndarray, angles: np.ndarray, pose: Pose2D) -> Scan:
+    """One robot's scan: each beam's nearer of the static and the moving hits."""
+    ranges = np.minimum(static, moving)
+    index = np.flatnonzero(np.isfinite(ranges))
+    world = pose.yaw + angles
+    dx, dy = np.cos(world)[index], np.sin(world)[index]
+    points = np.column_stack([pose.x + ranges[index] * dx, pose.y + ranges[index] * dy])
+    return Scan(angles, ranges, points.reshape(-1, 2), index.astype(np.int64))
 
 
 def floor_edges(world: World) -> np.ndarray:
