@@ -191,6 +191,7 @@ def _loop(
         log.tick()
     t = env.time
     timings.safety = stack.safety_seconds
+    timings.coordination = stack.coordination_seconds
     robots = tuple(_metrics(s, stack, history[s.id], t) for s in env.states)
     fleet = episode_fleet_metrics(robots, history, _episode_events(env, stack), t)
     c5 = time.perf_counter()

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 @dataclass
 class StageTimes:
     """Wall seconds spent moving bodies, sensing, planning, checking and logging; ``safety``
-    is the part of planning the safety layer took."""
+    and ``coordination`` are the parts of planning the safety layer and the fleet's
+    coordinator took."""
 
     physics: float = 0.0
     sensing: float = 0.0
@@ -16,3 +17,4 @@ class StageTimes:
     checks: float = 0.0
     logging: float = 0.0
     safety: float = 0.0
+    coordination: float = 0.0
