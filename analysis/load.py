@@ -1,8 +1,9 @@
 """Reading an episode log into an :class:`~analysis.episode.Episode`, streaming with flat memory.
 
 Only the topics analysis needs are decoded (/scene, /aisle/state, /aisle/events,
-/aisle/timing, /aisle/summary); the Foxglove topics are skipped undecoded. Fleet states go
-straight into compact typed arrays (8 bytes a number, 2 bytes a mode) and no message is kept,
+/aisle/timing, /aisle/summary); the Foxglove topics are skipped undecoded. Fleet states
+(protobuf, their columns decoded as numpy buffers) go straight into compact typed arrays
+(8 bytes a number, 2 bytes a mode) and no message is kept,
 so memory grows with the robot-ticks of the episode and not with the size of the file.
 
 Times: the runner's clock is ``tick * control_dt`` and the log stores it rounded to integer
@@ -24,7 +25,7 @@ import numpy as np
 
 from analysis.episode import Episode, LoggedEvent, PlanningCalls, RobotInfo, Trajectory
 from analysis.scene import apply_update, map_shapes
-from runner.log.errors import CorruptLogError
+from runner.log.errors import CorruptLogError, LogError
 from runner.log.reader import LogReader, open_log
 from runner.log.topics import EVENTS, SCENARIO_ATTACHMENT, SCENE, STATE, SUMMARY, TIMING
 
@@ -32,8 +33,8 @@ TOPICS = (SCENE, STATE, EVENTS, TIMING, SUMMARY)
 """What analysis reads; every other topic is skipped without decoding."""
 
 _FIELDS = ("x", "y", "yaw", "v", "omega", "cmd_v", "cmd_omega", "clearance")
-_NULL = {"clearance": math.inf}
-"""What a logged null stands for: no obstacle in range is an infinite clearance."""
+"""The state columns a trajectory keeps: x, y, v and clearance exact (an infinite clearance,
+nothing in range, is logged as inf), the others to the milli-unit."""
 
 
 def tick_times(t_ns: np.ndarray, dt: float | None) -> np.ndarray:
@@ -54,7 +55,7 @@ class _States:
         self.path = path
         self.robots: list[str] | None = None
         self.t_ns = array("q")
-        self.columns = [(name, array("d"), _NULL.get(name, math.nan)) for name in _FIELDS]
+        self.columns = [(name, array("d")) for name in _FIELDS]
         self.codes = array("H")
         self.modes: dict[str, int] = {}
 
@@ -68,19 +69,14 @@ class _States:
                 )
             self.robots = list(robots)
         n = len(robots)
-        for name, col, null in self.columns:
+        for name, col in self.columns:
             values = msg[name]
             if len(values) != n:
                 raise CorruptLogError(
                     f"log file '{self.path}': /aisle/state at t = {t_ns / 1e9:g} s has "
                     f"{len(values)} {name} values for {n} robots"
                 )
-            start = len(col)
-            try:
-                col.extend(values)
-            except TypeError:
-                del col[start:]
-                col.extend([null if v is None else v for v in values])
+            col.frombytes(values.tobytes())
         modes = msg["mode"]
         if len(modes) != n:
             raise CorruptLogError(f"log file '{self.path}': /aisle/state modes do not match robots")
@@ -98,8 +94,7 @@ class _States:
         n = len(robots)
         t = tick_times(np.frombuffer(self.t_ns, dtype=np.int64), dt)
         cols = {
-            name: np.frombuffer(col, dtype=float).reshape(-1, n or 1)
-            for name, col, _ in self.columns
+            name: np.frombuffer(col, dtype=float).reshape(-1, n or 1) for name, col in self.columns
         }
         codes = np.frombuffer(self.codes, dtype=np.uint16).reshape(-1, n or 1)
         names = tuple(self.modes)
@@ -236,6 +231,11 @@ def load(path: str | Path) -> Episode:
     reader = open_log(path)
     p = reader.path
     run = reader.run
+    if run.get("log_detail") == "summary":
+        raise LogError(
+            f"log file '{p}' was written with --log summary: it holds the events and the live "
+            "summary but no fleet state, so no figure can be recomputed from it"
+        )
     dt = _number(p, run, "control_dt", float)
     streams = _read(reader)
     infos = _infos(p, _json_field(p, run, "robots"))

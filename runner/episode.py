@@ -28,12 +28,14 @@ from planners.episode_metrics import (
 from planners.fleet_metrics import EventLike, RobotTicks, plain_events
 from planners.outcomes import Outcome
 from runner.env import FleetEnv
+from runner.env.backends import BackendName
 from runner.env.state import RobotEvent, RobotState
 from runner.env.timing import StageTimes
 from runner.episode_log import EpisodeLog
 from runner.episode_view import EpisodeView
 from runner.policy.stack import Decision, PlannerStack, StackOptions, robot_generators
 from runner.sim import DriveMode
+from worlds.scenario import LogDetail
 from worlds.world import World
 
 #: One per-tick sample of a robot, as the log holds it: time, x, y, speed, clearance, mode.
@@ -61,6 +63,11 @@ class EpisodeOptions:
     realtime: bool = False
     #: The safety layer between local planners and wheels; None keeps the scenario's.
     safety: bool | None = None
+    #: The simulation: PyBullet, or the planar backend (geometric lidar, kinematic drive,
+    #: no GUI), which runs large fleets faster.
+    backend: BackendName = "pybullet"
+    #: What the log holds (full, fleet, summary); None keeps the scenario's ``episode.log``.
+    log_detail: LogDetail | None = None
 
 
 @dataclass(frozen=True)
@@ -123,7 +130,7 @@ def run_episode(
     progress: Callable[[Progress], None] | None = None,
 ) -> EpisodeResult:
     """Run one episode of ``world``'s scenario; with ``out``, log it there as MCAP."""
-    env = FleetEnv(world, "pybullet", max_time=options.max_time, drive=options.drive,
+    env = FleetEnv(world, options.backend, max_time=options.max_time, drive=options.drive,
                    gui=options.gui)  # fmt: skip
     seed = world.scenario.seed if options.seed is None else int(options.seed)
     safety = world.scenario.episode.safety if options.safety is None else options.safety
@@ -136,7 +143,8 @@ def run_episode(
     wall0 = time.perf_counter()
     try:
         obs, infos = env.reset(seed=seed)
-        with EpisodeLog(out, env, stack, scenario_text) as log:
+        detail = world.scenario.episode.log if options.log_detail is None else options.log_detail
+        with EpisodeLog(out, env, stack, scenario_text, detail) as log:
             return _loop(env, stack, log, (obs, infos), options, progress, wall0, out)
     finally:
         env.close()

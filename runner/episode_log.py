@@ -1,11 +1,13 @@
 """What an episode writes to its MCAP log, tick by tick, through the recorder.
 
 The scenario file is attached and the run's metadata written first; then the scene once,
-and every control tick the fleet state, the frame transforms and a pose per robot; scans
-when a robot's lidar fires, paths when a robot (re)plans, events as they happen, planning
-wall times on their own topic, and the summary at the end. The log only reads the
-environment's and the stack's state. With no output path nothing is written (the episode
-still runs), so tests and benchmarks can measure with and without it.
+every control tick the fleet state, at the view rate the frame transforms and each robot's
+newest scan, paths when a robot (re)plans, events as they happen, planning wall times on
+their own topic, and the summary at the end. The detail (:data:`worlds.scenario.LogDetail`)
+leaves topics out: ``fleet`` the per-robot view topics (scans, paths), ``summary`` all but the
+events and the summary. The log only reads the environment's and the stack's state. With no
+output path nothing is written (the episode still runs), so tests and benchmarks can measure
+with and without it.
 """
 
 from __future__ import annotations
@@ -23,10 +25,20 @@ from runner.log.metadata import run_metadata
 from runner.log.recorder import Recorder
 from runner.log.scene import initial_scene, scene_update
 from runner.policy.stack import PlannerStack
+from worlds.scenario import LogDetail
 
-#: The Foxglove view (/tf and each robot's pose) is written at up to this rate (Hz): smooth
-#: to watch, and half the messages of a 20 Hz control loop; /aisle/state keeps every tick.
-VIEW_RATE_HZ = 10.0
+#: The Foxglove view (/tf and the scans) is written at up to this rate (Hz): enough to watch
+#: (Foxglove interpolates the frames between transforms), a quarter of the 20 Hz control
+#: loop's messages and half a 10 Hz lidar's; /aisle/state keeps every tick.
+VIEW_RATE_HZ = 5.0
+
+#: The topics each detail leaves out (per-robot topics by their pattern).
+OMITTED: dict[str, frozenset[str]] = {
+    "full": frozenset(),
+    "fleet": frozenset({topics.ROBOT_SCAN, topics.ROBOT_PATH}),
+    "summary": frozenset({topics.ROBOT_SCAN, topics.ROBOT_PATH, topics.SCENE, topics.TF,
+                          topics.STATE, topics.TIMING}),
+}  # fmt: skip
 
 
 def ns(t: float) -> int:
@@ -38,9 +50,18 @@ class EpisodeLog:
     """The episode's log writer; a no-op when ``path`` is None."""
 
     def __init__(
-        self, path: Path | None, env: FleetEnv, stack: PlannerStack, scenario_text: str = ""
+        self,
+        path: Path | None,
+        env: FleetEnv,
+        stack: PlannerStack,
+        scenario_text: str = "",
+        detail: LogDetail = "full",
     ) -> None:
         """Open the file and write the attachment and metadata (nothing else yet)."""
+        if detail not in OMITTED:
+            raise ValueError(f"log detail {detail!r} is not one of {', '.join(OMITTED)}")
+        self.detail = detail
+        self._omit = OMITTED[detail]
         self._env = env
         self._stack = stack
         self._ids = list(env.possible_agents)
@@ -53,6 +74,9 @@ class EpisodeLog:
         self._fleet_written = 0
         self._gone: set[str] = set()
         self._view_every = max(1, round(1.0 / (env.dt * VIEW_RATE_HZ)))
+        #: When each robot's scan was last written (sim ns), for the view rate.
+        self._scan_ns: dict[str, int] = {}
+        self._scan_period_ns = round(1e9 / VIEW_RATE_HZ)
         if path is None:
             return
         self._rec = Recorder(path, overwrite=True)
@@ -69,6 +93,7 @@ class EpisodeLog:
         env = self._env
         meta = run_metadata(env.seed, env.world.scenario.name, self._stack.choices)
         meta.update(
+            log_detail=self.detail,
             control_dt=repr(env.dt),
             max_time=repr(float(env.max_time)),
             floor=json.dumps(list(env.world.scenario.floor.size)),
@@ -114,7 +139,7 @@ class EpisodeLog:
     # ----------------------------------------------------------------- per tick
     def start(self) -> None:
         """The scene at t = 0, then the first tick."""
-        if self._rec is not None:
+        if self._rec is not None and topics.SCENE not in self._omit:
             w = self._env.world
             robots = {s.id: (s.spec.radius, s.spec.height) for s in self._env.states}
             scene = initial_scene(0, w.scenario.obstacles, robots, self._env.moving, w.meshes)
@@ -127,13 +152,18 @@ class EpisodeLog:
         if self._rec is None:
             return
         t_ns = ns(self._env.time)
-        self._state(t_ns)
-        if (self.ticks - 1) % self._view_every == 0:
+        omit = self._omit
+        if topics.STATE not in omit:
+            self._state(t_ns)
+        if topics.TF not in omit and (self.ticks - 1) % self._view_every == 0:
             self._view(t_ns)
-        self._left(t_ns)
-        self._scans(t_ns)
+        if topics.SCENE not in omit:
+            self._left(t_ns)
+        if topics.ROBOT_SCAN not in omit:
+            self._scans(t_ns)
         self._paths_and_events(t_ns)
-        self._timings(t_ns)
+        if topics.TIMING not in omit:
+            self._timings(t_ns)
 
     def _state(self, t_ns: int) -> None:
         """Every robot's pose, motion, command, mode, force and clearance; every mover."""
@@ -164,15 +194,12 @@ class EpisodeLog:
         self._rec.write(topics.STATE, t_ns, state)
 
     def _view(self, t_ns: int) -> None:
-        """The Foxglove view: frame transforms and a pose per robot."""
+        """The Foxglove view: the frame transforms of every robot and mover (each robot's
+        pose is there and, exact, in the fleet state, so it has no topic of its own)."""
         assert self._rec is not None
-        states = self._env.states
-        frames = {s.id: (s.pose.x, s.pose.y, s.pose.yaw) for s in states}
+        frames = {s.id: (s.pose.x, s.pose.y, s.pose.yaw) for s in self._env.states}
         frames.update({name: (p.x, p.y, p.yaw) for name, p in self._env.mover_poses.items()})
         self._rec.write(topics.TF, t_ns, messages.frame_transforms(t_ns, frames))
-        for s in states:
-            pose = messages.pose_in_frame(t_ns, s.pose.x, s.pose.y, s.pose.yaw)
-            self._rec.write(topics.pose_topic(s.id), t_ns, pose)
 
     def _left(self, t_ns: int) -> None:
         """Robots that left the floor disappear from the 3-D scene."""
@@ -183,10 +210,13 @@ class EpisodeLog:
             self._rec.write(topics.SCENE, t_ns, scene_update(t_ns, deleted_ids=gone))
 
     def _scans(self, t_ns: int) -> None:
-        """The sweeps made this tick, each in its robot's frame."""
+        """The sweeps made this tick, each in its robot's frame, at most one a robot per view
+        period (a 10 Hz lidar's every other sweep at the 5 Hz view rate)."""
         assert self._rec is not None
+        due = t_ns - self._scan_period_ns + self._scan_period_ns // 10
         for rid in self._ids:
-            if rid in self._env.fresh:
+            if rid in self._env.fresh and self._scan_ns.get(rid, -self._scan_period_ns) <= due:
+                self._scan_ns[rid] = t_ns
                 scan = self._env.scans[rid]
                 msg = messages.laser_scan(t_ns, rid, scan.ranges, float(scan.angles[0]))
                 self._rec.write(topics.scan_topic(rid), t_ns, msg)
@@ -196,7 +226,7 @@ class EpisodeLog:
         assert self._rec is not None
         for s in self._env.states:
             pilot = self._stack.pilots[s.id]
-            if pilot.new_path and pilot.path is not None:
+            if pilot.new_path and pilot.path is not None and topics.ROBOT_PATH not in self._omit:
                 self._rec.write(
                     topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path)
                 )

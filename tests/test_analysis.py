@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -343,6 +344,7 @@ def test_malformed_state_is_a_corrupt_log(tmp_path: Path) -> None:
             clearance=[1],
         )
         rec.write(STATE, 0, msg)
-        rec.write(STATE, 50_000_000, {**msg, "x": [0.0, 1.0]})
+        two_xs = {**msg.doubles, "x": np.array([0.0, 1.0])}
+        rec.write(STATE, 50_000_000, dataclasses.replace(msg, t_ns=50_000_000, doubles=two_xs))
     with pytest.raises(CorruptLogError, match=r"odd\.mcap.*2 x values for 1 robots"):
         load(path)

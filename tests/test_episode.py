@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import signal
@@ -18,6 +19,7 @@ from aisle.cli import main
 from runner.env import FleetEnv
 from runner.episode import EpisodeOptions, EpisodeResult, run_episode
 from runner.log import topics
+from runner.log.proto import decode_fleet_state
 from runner.log.reader import open_log
 from runner.policy.stack import PlannerStack, StackOptions, robot_generators
 from runner.scenarios import load, resolve, shipped_scenarios
@@ -55,21 +57,28 @@ def test_every_topic_reads_back_with_the_mcap_reader_and_decodes(small_run):
         assert summary is not None
         schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
         counts: dict[str, int] = {}
+        scan_times: list[int] = []
         for _, channel, message in reader.iter_messages():
-            json.loads(message.data)
+            if channel.topic == topics.STATE:
+                assert decode_fleet_state(message.data)["robots"] == ["r1", "r2", "r3"]
+            else:
+                json.loads(message.data)
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == topics.scan_topic("r1"):
+                scan_times.append(message.log_time)
         attachments = list(reader.iter_attachments())
     assert schemas[topics.TF] == "foxglove.FrameTransforms"
     assert schemas[topics.SCENE] == "foxglove.SceneUpdate"
-    assert schemas[topics.pose_topic("r1")] == "foxglove.PoseInFrame"
+    assert topics.pose_topic("r1") not in schemas  # poses are on /tf and in the state
+    assert schemas[topics.STATE] == "aisle.FleetState"
     assert schemas[topics.path_topic("r1")] == "foxglove.PosesInFrame"
     assert schemas[topics.scan_topic("r1")] == "foxglove.LaserScan"
     assert schemas[topics.EVENTS_LOG] == "foxglove.Log"
     ticks = result.ticks + 1  # the first state is at t = 0
     assert counts[topics.STATE] == ticks
-    assert (
-        counts[topics.TF] == counts[topics.pose_topic("r1")] == (ticks + 1) // 2
-    )  # the 10 Hz view
+    assert counts[topics.TF] == (ticks + 3) // 4  # the 5 Hz view of a 20 Hz loop
+    gaps = [b - a for a, b in itertools.pairwise(scan_times)]
+    assert len(scan_times) > 20 and min(gaps) == 200_000_000  # every other 10 Hz sweep
     assert counts[topics.SUMMARY] == 1 and counts[topics.SCENE] == 1
     assert counts[topics.EVENTS] == counts[topics.EVENTS_LOG] > 0
     assert sum(counts.values()) == result.messages

@@ -18,6 +18,7 @@ from mcap.writer import Writer
 from runner.log.errors import CorruptLogError, ForeignLogError, LogError
 from runner.log.messages import event, fleet_state, pose_in_frame
 from runner.log.metadata import run_metadata
+from runner.log.proto import FleetState, decode_fleet_state
 from runner.log.reader import open_log
 from runner.log.recorder import Recorder
 from runner.log.topics import (
@@ -67,11 +68,22 @@ def write_log(path: Path, ticks: int, chunk_size: int = 2048, ids: list[str] = I
     return sent
 
 
+def comparable(m: Any) -> tuple[str, int, Any]:
+    """A (topic, time, message) with a fleet state (built or read back) as plain lists."""
+    topic, t, msg = m
+    if topic == STATE:
+        if isinstance(msg, FleetState):
+            msg = msg.encode()
+        fields = decode_fleet_state(msg) if isinstance(msg, bytes) else msg
+        msg = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in fields.items()}
+    return (topic, t, msg)
+
+
 def independent(path: Path, topics: list[str] | None = None) -> list[tuple[str, int, Any]]:
-    """The messages as mcap's own reader and stdlib json see them."""
+    """The messages as mcap's own reader sees them, JSON by stdlib json."""
     with open(path, "rb") as f:
         return [
-            (c.topic, m.log_time, json.loads(m.data))
+            comparable((c.topic, m.log_time, m.data if c.topic == STATE else json.loads(m.data)))
             for _, c, m in make_reader(f).iter_messages(topics=topics, log_time_order=False)
         ]
 
@@ -82,11 +94,11 @@ def test_messages_stream_in_file_order_and_filter_by_topic(tmp_path: Path) -> No
     reader = open_log(path)
     assert not reader.truncated and reader.message_count == len(sent)
     assert reader.last_log_time_ns == 199 * 50 * MS
-    got = [tuple(m) for m in reader.messages()]
-    assert got == [tuple(m) for m in sent] == independent(path)
+    got = [comparable(m) for m in reader.messages()]
+    assert got == [comparable(m) for m in sent] == independent(path)
     for topics in ([EVENTS], [STATE, pose_topic("r2")], ["/not/there"]):
         want = [m for m in got if m[0] in topics]
-        assert [tuple(m) for m in reader.messages(topics)] == want == independent(path, topics)
+        assert [comparable(m) for m in reader.messages(topics)] == want == independent(path, topics)
     assert len(want := [m for m in got if m[0] == EVENTS]) == 8 and want[1][2]["detail"] == {
         "tick": 25
     }
@@ -122,9 +134,9 @@ def test_a_cut_log_yields_every_complete_chunk_and_stops_cleanly(tmp_path: Path)
         assert reader.truncated, cut
         expect = sent[: max([n for end, n in ends if end <= cut], default=0)]
         assert reader.last_log_time_ns == (expect[-1][1] if expect else None)
-        assert [tuple(m) for m in reader.messages()] == [tuple(m) for m in expect], cut
-        events = [tuple(m) for m in expect if m[0] == EVENTS]
-        assert [tuple(m) for m in reader.messages([EVENTS])] == events
+        assert [comparable(m) for m in reader.messages()] == [comparable(m) for m in expect], cut
+        events = [comparable(m) for m in expect if m[0] == EVENTS]
+        assert [comparable(m) for m in reader.messages([EVENTS])] == events
         assert reader.run["scenario"] == "reader"
         assert reader.attachment("scenario.yaml") == b"name: reader\n"
 
@@ -220,10 +232,10 @@ def test_reading_streams_with_flat_memory(tmp_path: Path) -> None:
     ids = [f"r{i:02d}" for i in range(50)]
     with Recorder(path, chunk_size=128 * 1024) as rec:
         rec.metadata(METADATA_NAME, run_metadata(3, "big", {}, {}))
-        for i in range(1500):
+        for i in range(2400):
             rec.write(STATE, i * 50 * MS, state(i, ids))
-        json_bytes = rec.stats.message_bytes
-    assert json_bytes > 6_000_000
+        written = rec.stats.message_bytes
+    assert written > 6_000_000
 
     def peak(read: Any) -> int:
         tracemalloc.start()
@@ -238,4 +250,4 @@ def test_reading_streams_with_flat_memory(tmp_path: Path) -> None:
 
     streamed = peak(count)
     kept = peak(lambda: list(open_log(path).messages()))
-    assert streamed < 2_000_000 < json_bytes < kept
+    assert streamed < 2_000_000 < written < kept

@@ -166,11 +166,15 @@ def test_every_topic_round_trips_through_mcaps_own_reader(tmp_path: Path) -> Non
     for (schema, channel, message), (topic, t, msg) in zip(got, sent, strict=True):
         spec = topic_spec(topic)
         assert (message.log_time, message.publish_time) == (t, t)
+        assert schema.data == spec.schema_data and schema.name == spec.schema_name
+        if topic == topics.STATE:
+            assert (channel.message_encoding, schema.encoding) == ("protobuf", "protobuf")
+            assert message.data == msg.encode()
+            continue
         assert json.loads(message.data) == msg
         assert channel.message_encoding == "json"
         assert schema.encoding == "jsonschema"
-        assert schema.name == spec.schema_name == json.loads(schema.data)["title"]
-        assert schema.data == spec.schema_data
+        assert schema.name == json.loads(schema.data)["title"]
     names = {s.name for s, _, _ in got}
     assert names == {
         "foxglove.SceneUpdate",
@@ -185,7 +189,15 @@ def test_every_topic_round_trips_through_mcaps_own_reader(tmp_path: Path) -> Non
         "aisle.Summary",
     }
     reader = open_log(path)
-    assert [tuple(m) for m in reader.messages()] == sent
+    back = list(reader.messages())
+    assert [(m.topic, m.log_time_ns) for m in back] == [(t, n) for t, n, _ in sent]
+    assert [m.message for m in back if m.topic != topics.STATE] == [
+        msg for t, _, msg in sent if t != topics.STATE
+    ]
+    (state,) = [m.message for m in back if m.topic == topics.STATE]
+    assert state["clearance"].tolist() == [0.8, math.inf] and state["x"].tolist() == [1.0, 2.5]
+    assert state["mode"] == ["apf", "annealing"] and state["obstacles"] == ["walker"]
+    assert state["timestamp"] == {"sec": 0, "nsec": 100 * MS}
     assert reader.attachment("scenario.yaml") == b"name: demo\n"
     assert reader.attachments[0].media_type == "application/yaml"
     assert json.loads(reader.run["planners"])["r1"]["global_params"] == {"w": 1.5}
@@ -194,6 +206,8 @@ def test_every_topic_round_trips_through_mcaps_own_reader(tmp_path: Path) -> Non
 
 def test_built_messages_conform_to_their_schemas() -> None:
     for topic, _, msg in sample_messages():
+        if topic == topics.STATE:
+            continue  # protobuf: tests/test_log_proto.py reads it with the protobuf library
         schema = json.loads(topic_spec(topic).schema_data)
         assert conformance(schema, msg) == [], topic
     bad = pose_in_frame(0, 1.0, 2.0, 0.0)
@@ -202,23 +216,26 @@ def test_built_messages_conform_to_their_schemas() -> None:
 
 
 def test_builders_write_exact_foxglove_values() -> None:
-    tf = frame_transforms(1_500_000_000, {"r1": (1.0, -2.0, 0.7)})["transforms"][0]
+    tf = frame_transforms(1_500_000_000, {"r1": (1.0123456, -2.0, 0.7)})["transforms"][0]
     assert tf["timestamp"] == {"sec": 1, "nsec": 500_000_000}
     assert (tf["parent_frame_id"], tf["child_frame_id"]) == ("world", "r1")
-    assert tf["translation"] == {"x": 1.0, "y": -2.0, "z": 0.0}
+    assert tf["translation"] == {"x": 1.012, "y": -2.0, "z": 0.0}  # to the millimetre
     q = tf["rotation"]
-    assert 2 * math.atan2(q["z"], q["w"]) == pytest.approx(0.7, abs=1e-15)
-    assert q == pose_in_frame(0, 1.0, -2.0, 0.7)["pose"]["orientation"]
-    scan = laser_scan(0, "r1", [1.5, math.inf, 0.75, 2.0])
-    assert scan["ranges"] == [1.5, 0.0, 0.75, 2.0]
+    assert 2 * math.atan2(q["z"], q["w"]) == pytest.approx(0.7, abs=2e-4)
+    assert (q["z"], q["w"]) == (round(math.sin(0.35), 4), round(math.cos(0.35), 4))
+    scan = laser_scan(0, "r1", [1.5, math.inf, 0.7549, 2.0])
+    assert scan["ranges"] == [1.5, 0.0, 0.75, 2.0]  # to the centimetre
+    assert scan["intensities"] == [1, 0, 1, 1]
     assert scan["end_angle"] == pytest.approx(1.5 * math.pi)
     assert scan_ranges(scan).tolist() == [1.5, math.inf, 0.75, 2.0]
+    assert timing(0, "local", ["r1"], [0.00123456789])["seconds"] == [0.001235]
     path = poses_in_frame(0, [(0, 0), (1, 0), (1, 1)])["poses"]
     assert [2 * math.atan2(p["orientation"]["z"], p["orientation"]["w"]) for p in path] == (
         pytest.approx([0.0, math.pi / 2, math.pi / 2])
     )
     state = sample_messages()[5][2]
-    assert state["clearance"] == [0.8, None] and state["mode"] == ["apf", "annealing"]
+    assert state.doubles["clearance"].tolist() == [0.8, math.inf]
+    assert state.mode == ("apf", "annealing")
     assert event_log(sample_messages()[6][2])["level"] == 2
     with pytest.raises(ValueError, match="finite"):
         pose_in_frame(0, math.nan, 0.0, 0.0)

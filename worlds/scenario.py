@@ -152,6 +152,12 @@ class MovingObstacle:
 OnDone = Literal["stay", "leave", "park"]
 ON_DONE: tuple[str, ...] = ("stay", "leave", "park")
 
+#: How much an episode's log holds: ``full`` every topic; ``fleet`` all but the per-robot
+#: view topics (scans, paths), for sweeps; ``summary`` only the metadata, the scenario, the
+#: events and the closing summary (see docs/episodes.md).
+LogDetail = Literal["full", "fleet", "summary"]
+LOG_DETAILS: tuple[str, ...] = ("full", "fleet", "summary")
+
 #: How robots of a fleet are coordinated (see planners.coordination): they meet as
 #: obstacles (``none``), the pairwise ``right-of-way`` rule, or ``pibt`` on the roadmap.
 COORDINATORS: tuple[str, ...] = ("none", "right-of-way", "pibt")
@@ -198,6 +204,8 @@ class EpisodeSettings:
     #: The safety layer between every local planner and the wheels (off: a planner's raw
     #: behaviour, for studies).
     safety: bool = True
+    #: What the episode's log holds (see :data:`LogDetail`).
+    log: LogDetail = "full"
 
 
 @dataclass(frozen=True)

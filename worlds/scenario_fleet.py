@@ -23,6 +23,7 @@ from worlds.limits import (
     floor_span,
 )
 from worlds.scenario import (
+    LOG_DETAILS,
     ON_DONE,
     EpisodeSettings,
     Floor,
@@ -165,7 +166,7 @@ def _episode(f: Fields, value: object) -> EpisodeSettings | None:
     """Physics step, control rate, time limit, what robots do at their last task, and
     whether the safety layer stands between the planners and the wheels."""
     p: KeyPath = ("episode",)
-    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time", "on_done", "safety"))
+    m = f.mapping(p, value, ("physics_dt", "control_rate", "max_time", "on_done", "safety", "log"))
     if m is None:
         return None
     d = EpisodeSettings()
@@ -181,9 +182,12 @@ def _episode(f: Fields, value: object) -> EpisodeSettings | None:
     tmax = f.number((*p, "max_time"), m.get("max_time", d.max_time), MIN_EPISODE_S, MAX_EPISODE_S)
     on_done = f.text((*p, "on_done"), m.get("on_done", d.on_done), ON_DONE)
     safety = f.boolean((*p, "safety"), m.get("safety", d.safety))
+    log = f.text((*p, "log"), m.get("log", d.log), LOG_DETAILS)
     if dt is None or rate is None or tmax is None or on_done is None or safety is None:
+        return None
+    if log is None:
         return None
     if rate * dt > 1.0 + 1e-9:
         f.add((*p, "control_rate"), f"{rate:g} Hz is faster than the physics step {dt:g} s")
         return None
-    return EpisodeSettings(dt, rate, tmax, on_done, safety)  # type: ignore[arg-type]
+    return EpisodeSettings(dt, rate, tmax, on_done, safety, log)  # type: ignore[arg-type]

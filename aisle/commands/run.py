@@ -16,13 +16,14 @@ from analysis.report import RUN_COLUMNS, fleet_line, plain, robot_table
 from planners.coordination.shift_ideal import ShiftIdeal
 from planners.local_registry import local_planner_names
 from planners.registry import planner_names
+from runner.env.backends import BACKENDS
 from runner.episode import EpisodeOptions, EpisodeResult, Progress, run_episode
 from runner.ideal import fleet_ideal
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 from worlds.limits import MAX_EPISODE_S, MAX_SEED, MIN_EPISODE_S
 from worlds.overrides import SET_HELP, logged_text, parse_assignments
-from worlds.scenario import COORDINATORS
+from worlds.scenario import COORDINATORS, LOG_DETAILS
 from worlds.world import World
 
 EXIT_FAILED = 1
@@ -80,6 +81,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="switch the safety layer off (it slows or stops any command that could lead to "
         "contact), to study a planner's raw behaviour",
+    )
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="pybullet",
+        help="pybullet: the full simulation (default); planar: a plane with a geometric "
+        "lidar and the kinematic drive, no GUI, for large fleets",
+    )
+    p.add_argument(
+        "--log",
+        choices=LOG_DETAILS,
+        default=None,
+        help="what the log holds: full (every topic), fleet (no scans or paths, for "
+        "sweeps), summary (metadata, scenario, events and the summary only); default: the "
+        "scenario's episode.log, full unless it says otherwise",
     )
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help=SET_HELP, default=None)
     p.add_argument(
@@ -204,6 +220,8 @@ def run(args: argparse.Namespace) -> int:
         drive=args.drive,
         realtime=args.gui,
         safety=args.safety,
+        backend=args.backend,
+        log_detail=args.log,
     )
     progress, live = (None, False)
     if not args.quiet:

@@ -1,4 +1,5 @@
-"""Each topic's channel: its schema and encodings, as the recorder registers them."""
+"""Each topic's channel: its schema and encodings, as the recorder registers them: JSON for
+every topic but /aisle/state, which is protobuf (:mod:`runner.log.proto`)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from dataclasses import dataclass
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 
+from runner.log import proto
 from runner.log.foxglove import foxglove_schemas
 from runner.log.schemas import aisle_schemas
 from runner.log.topics import (
@@ -42,7 +44,7 @@ LAYOUT: dict[str, str] = {
     ROBOT_POSE: "foxglove.PoseInFrame",
     ROBOT_PATH: "foxglove.PosesInFrame",
     ROBOT_SCAN: "foxglove.LaserScan",
-    STATE: "aisle.FleetState",
+    STATE: proto.SCHEMA_NAME,
     EVENTS: "aisle.Event",
     TIMING: "aisle.Timing",
     SUMMARY: "aisle.Summary",
@@ -51,12 +53,22 @@ LAYOUT: dict[str, str] = {
 
 
 def _specs() -> dict[str, TopicSpec]:
-    """Every topic of an Aisle log with its schema as compact JSON bytes."""
+    """Every topic of an Aisle log with its schema: compact JSON Schema bytes, or for the
+    fleet state protobuf's FileDescriptorSet."""
     schemas = {**foxglove_schemas(), **aisle_schemas()}
-    return {
+    specs = {
         topic: TopicSpec(topic, name, json.dumps(schemas[name], separators=(",", ":")).encode())
         for topic, name in LAYOUT.items()
+        if name in schemas
     }
+    specs[STATE] = TopicSpec(
+        STATE,
+        proto.SCHEMA_NAME,
+        proto.fleet_state_schema(),
+        MessageEncoding.Protobuf,
+        SchemaEncoding.Protobuf,
+    )
+    return specs
 
 
 TOPICS: dict[str, TopicSpec] = _specs()

@@ -13,7 +13,7 @@ may appear more than once), so a 50-robot fleet's timings do not cost 50 message
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict
 from typing import Any
 
@@ -23,8 +23,14 @@ from planners.episode_metrics import OUTCOMES, FleetMetrics, RobotMetrics
 from planners.outcomes import WARNING_EVENTS
 from runner.log.encoding import Message
 from runner.log.foxglove import LOG_LEVELS
+from runner.log.proto import EXACT_COLUMNS, MILLI_COLUMNS, OBSTACLE_COLUMNS, FleetState
 from runner.log.topics import EVENT_KINDS, TIMING_KINDS, WORLD_FRAME
 from runner.log.values import finite, floor_pose, plain, stamp
+
+SCAN_DECIMALS = 2
+"""A logged scan range is rounded to the centimetre."""
+TIMING_DECIMALS = 6
+"""A logged planning wall time is rounded to the microsecond (its noise is larger)."""
 
 Numbers = Sequence[float] | np.ndarray
 """A column of numbers, one per robot or obstacle."""
@@ -33,11 +39,17 @@ Numbers = Sequence[float] | np.ndarray
 def frame_transforms(
     t_ns: int, frames: Mapping[str, Sequence[float]], parent: str = WORLD_FRAME
 ) -> Message:
-    """One FrameTransforms: ``parent`` to each child frame at its (x, y, yaw)."""
+    """One FrameTransforms: ``parent`` to each child frame at its (x, y, yaw), to the
+    millimetre and the quaternion to 1e-4 (0.2 mrad): it is only drawn, and short numbers
+    compress far better than 17 digits."""
     ts = stamp(t_ns)
     poses = np.asarray(list(frames.values()), dtype=float).reshape(len(frames), 3)
     if not np.isfinite(poses).all():
         raise ValueError(f"frame poses must be finite, got {poses[~np.isfinite(poses).all(1)]}")
+    half = 0.5 * poses[:, 2]
+    poses = np.column_stack(
+        [np.round(poses[:, :2], 3), np.round(np.sin(half), 4), np.round(np.cos(half), 4)]
+    )
     return {
         "transforms": [
             {
@@ -45,14 +57,9 @@ def frame_transforms(
                 "parent_frame_id": parent,
                 "child_frame_id": child,
                 "translation": {"x": x, "y": y, "z": 0.0},
-                "rotation": {
-                    "x": 0.0,
-                    "y": 0.0,
-                    "z": math.sin(0.5 * yaw),
-                    "w": math.cos(0.5 * yaw),
-                },
+                "rotation": {"x": 0.0, "y": 0.0, "z": qz, "w": qw},
             }
-            for child, (x, y, yaw) in zip(frames, poses.tolist(), strict=True)
+            for child, (x, y, qz, qw) in zip(frames, poses.tolist(), strict=True)
         ]
     }
 
@@ -89,7 +96,8 @@ def laser_scan(
     start_angle: float = 0.0,
     end_angle: float | None = None,
 ) -> Message:
-    """A LaserScan in ``frame_id``, beams evenly spaced (by default over a full turn)."""
+    """A LaserScan in ``frame_id``, beams evenly spaced (by default over a full turn), its
+    ranges to the centimetre and intensities 0 or 1: a scan is only drawn."""
     r = np.asarray(ranges, dtype=float).reshape(-1)
     hit = np.isfinite(r)
     if end_angle is None:
@@ -100,8 +108,8 @@ def laser_scan(
         "pose": floor_pose(0.0, 0.0),
         "start_angle": finite(start_angle, "start_angle"),
         "end_angle": finite(end_angle, "end_angle"),
-        "ranges": np.where(hit, r, 0.0).tolist(),
-        "intensities": hit.astype(float).tolist(),
+        "ranges": np.round(np.where(hit, r, 0.0), SCAN_DECIMALS).tolist(),
+        "intensities": hit.astype(int).tolist(),
     }
 
 
@@ -145,48 +153,44 @@ def fleet_state(
     obstacle_x: Numbers = (),
     obstacle_y: Numbers = (),
     obstacle_yaw: Numbers = (),
-) -> Message:
-    """The /aisle/state message of one control tick: per-robot lists in ``robots`` order."""
+) -> FleetState:
+    """The /aisle/state message of one control tick: per-robot columns in ``robots`` order,
+    x, y, v, clearance and the movers' poses exact, the rest to the milli-unit."""
+    stamp(t_ns)
     n, k = len(robots), len(obstacles)
-    modes = [str(m) for m in mode]
+    modes = tuple(str(m) for m in mode)
     if len(modes) != n:
         raise ValueError(f"mode has {len(modes)} values, expected {n}")
     per_robot = dict(
-        x=x, y=y, yaw=yaw, v=v, omega=omega, cmd_v=cmd_v, cmd_omega=cmd_omega,
-        force_x=force_x, force_y=force_y, clearance=clearance,
+        x=x, y=y, v=v, clearance=clearance, yaw=yaw, omega=omega, cmd_v=cmd_v,
+        cmd_omega=cmd_omega, force_x=force_x, force_y=force_y,
     )  # fmt: skip
-    per_obstacle = dict(obstacle_x=obstacle_x, obstacle_y=obstacle_y, obstacle_yaw=obstacle_yaw)
-    msg: Message = {"timestamp": stamp(t_ns), "robots": [str(r) for r in robots]}
-    msg.update(_columns(per_robot, n))
-    msg["mode"] = modes
-    msg["obstacles"] = [str(o) for o in obstacles]
-    msg.update(_columns(per_obstacle, k))
-    return msg
+    columns = _columns(per_robot, n)
+    columns.update(_columns(dict(obstacle_x=obstacle_x, obstacle_y=obstacle_y,
+                                 obstacle_yaw=obstacle_yaw), k))  # fmt: skip
+    doubles = {name: columns[name] for name in (*EXACT_COLUMNS, *OBSTACLE_COLUMNS)}
+    millis = {name: columns[name] for name, _ in MILLI_COLUMNS}
+    return FleetState(
+        int(t_ns), tuple(str(r) for r in robots), modes, tuple(str(o) for o in obstacles),
+        doubles, millis,
+    )  # fmt: skip
 
 
-def _floats(values: Iterable[float] | np.ndarray, n: int, name: str) -> list[float | None]:
-    """``n`` numbers as Python floats, with None where a value is not finite."""
-    arr = np.asarray(values, dtype=float).reshape(-1)
-    if arr.shape != (n,):
-        raise ValueError(f"{name} has {arr.size} values, expected {n}")
-    out: list[float | None] = arr.tolist()
-    if not np.isfinite(arr).all():
-        out = [v if math.isfinite(v) else None for v in out]  # type: ignore[arg-type]
-    return out
-
-
-def _columns(columns: Mapping[str, Any], n: int) -> dict[str, list[float | None]]:
-    """Equal-length float columns as JSON lists, in one numpy call as this runs every tick."""
+def _columns(columns: Mapping[str, Any], n: int) -> dict[str, np.ndarray]:
+    """Equal-length float64 columns, in one numpy call as this runs every tick."""
     try:
         arr = np.array(list(columns.values()), dtype=float).reshape(len(columns), -1)
     except ValueError:
         arr = np.empty((0, 0))
-    if arr.shape != (len(columns), n):
-        return {name: _floats(values, n, name) for name, values in columns.items()}
-    rows = arr.tolist()
-    if not np.isfinite(arr).all():
-        rows = [[v if math.isfinite(v) else None for v in row] for row in rows]
-    return dict(zip(columns, rows, strict=True))
+    if arr.shape == (len(columns), n):
+        return dict(zip(columns, arr, strict=True))
+    out = {}
+    for name, values in columns.items():
+        col = np.asarray(values, dtype=float).reshape(-1)
+        if col.shape != (n,):
+            raise ValueError(f"{name} has {col.size} values, expected {n}")
+        out[name] = col
+    return out
 
 
 def _maybe_float(value: float | None) -> float | None:
@@ -242,7 +246,7 @@ def timing(t_ns: int, kind: str, robots: Sequence[str], seconds: Sequence[float]
         "timestamp": stamp(t_ns),
         "kind": kind,
         "robots": [str(r) for r in robots],
-        "seconds": [finite(v, "seconds") for v in seconds],
+        "seconds": [round(finite(v, "seconds"), TIMING_DECIMALS) for v in seconds],
     }
 
 

@@ -12,7 +12,7 @@ raise one LogError naming the file.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, NamedTuple
@@ -25,7 +25,8 @@ from mcap.writer import MCAP0_MAGIC
 
 from runner.log.encoding import decode
 from runner.log.errors import CorruptLogError, ForeignLogError, LogError
-from runner.log.topics import METADATA_NAME, SCHEMA_VERSION
+from runner.log.proto import decode_fleet_state
+from runner.log.topics import METADATA_NAME, SCHEMA_VERSION, STATE
 
 RECORD_SIZE_LIMIT = 1 << 30
 """No record of an Aisle log comes near 1 GiB; a longer length field is damage."""
@@ -50,7 +51,8 @@ class LogAttachment:
 
 
 class LogMessage(NamedTuple):
-    """One decoded message: its topic, log time (simulation ns) and JSON content."""
+    """One decoded message: its topic, log time (simulation ns) and content (the JSON object,
+    or for /aisle/state :func:`runner.log.proto.decode_fleet_state`'s fields)."""
 
     topic: str
     log_time_ns: int
@@ -240,8 +242,8 @@ class LogReader:
                         table.note(item)
                     elif isinstance(item, Message) and (topic := table.topic(item)) is not None:
                         try:
-                            message = decode(item.data)
-                        except ValueError as err:
+                            message = table.decode(item)
+                        except (ValueError, IndexError, UnicodeDecodeError) as err:
                             raise _damaged(self.path, err) from err
                         yield LogMessage(topic, item.log_time, message)
 
@@ -259,16 +261,23 @@ class _Topics:
         self._path = path
         self._wanted = wanted
         self._topics: dict[int, str | None] = {}
+        self._decoders: dict[int, Callable[[bytes], Mapping[str, Any]]] = {}
 
     def note(self, channel: Channel) -> None:
-        """Learn a channel; Aisle writes JSON only."""
-        if channel.message_encoding != MessageEncoding.JSON:
+        """Learn a channel: JSON, or protobuf for the fleet state alone."""
+        expected = MessageEncoding.Protobuf if channel.topic == STATE else MessageEncoding.JSON
+        if channel.message_encoding != expected:
             raise ForeignLogError(
                 f"log file '{self._path}': topic {channel.topic} is encoded as "
-                f"{channel.message_encoding!r}, not {MessageEncoding.JSON}"
+                f"{channel.message_encoding!r}, not {expected}"
             )
         keep = self._wanted is None or channel.topic in self._wanted
         self._topics[channel.id] = channel.topic if keep else None
+        self._decoders[channel.id] = decode_fleet_state if channel.topic == STATE else decode
+
+    def decode(self, message: Message) -> dict[str, Any]:
+        """A message's content by its channel's encoding."""
+        return self._decoders[message.channel_id](message.data)  # type: ignore[return-value]
 
     def skips(self, held: frozenset[int] | None) -> bool:
         """True for a chunk that the summary says holds no message on a wanted topic."""

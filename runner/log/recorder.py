@@ -43,6 +43,7 @@ from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 from runner.log.channels import topic_spec
 from runner.log.encoding import encode
 from runner.log.errors import LogError
+from runner.log.proto import FleetState
 from runner.log.topics import PROFILE, SCHEMA_VERSION
 
 DEFAULT_CHUNK_SIZE = 128 * 1024
@@ -247,12 +248,13 @@ class Recorder:
         self._sequence[channel_id] = 0
         return channel_id
 
-    def write(self, topic: str, log_time_ns: int, message: Mapping[str, Any]) -> None:
-        """Log one message (a dict from a runner.log builder) at simulation time ``log_time_ns``."""
+    def write(self, topic: str, log_time_ns: int, message: Mapping[str, Any] | FleetState) -> None:
+        """Log one message (from a runner.log builder: a dict, or the fleet state) at
+        simulation time ``log_time_ns``."""
         start = time.perf_counter()
         self._check_open()
         log_time_ns = _log_time(log_time_ns)
-        data = encode(message)
+        data = message.encode() if isinstance(message, FleetState) else encode(message)
         with self._interrupt:
             channel_id = self._channels.get(topic)
             if channel_id is None:

@@ -1,4 +1,5 @@
-"""Aisle's own message schemas (``aisle.*``): what analysis reads back from a log."""
+"""Aisle's own JSON message schemas (``aisle.*``): what analysis reads back from a log. The
+fleet state's schema is protobuf, in :mod:`runner.log.proto`."""
 
 from __future__ import annotations
 
@@ -16,33 +17,6 @@ from runner.log.schema_parts import (
 from runner.log.topics import EVENT_KINDS, TIMING_KINDS
 
 _SCALAR: Schema = {"type": ["number", "integer", "string", "boolean", "null"]}
-
-
-def _fleet_state() -> Schema:
-    """``aisle.FleetState``: every robot and moving obstacle at one control tick."""
-    return object_schema(
-        "aisle.FleetState",
-        "The fleet at one control tick: parallel lists in the order of `robots`",
-        {
-            "timestamp": time_schema("Simulation time of the tick"),
-            "robots": strings("Robot ids; every per-robot list follows this order"),
-            "x": numbers("Actual x, m"),
-            "y": numbers("Actual y, m"),
-            "yaw": numbers("Actual heading, rad"),
-            "v": numbers("Actual forward speed, m/s"),
-            "omega": numbers("Actual yaw rate, rad/s"),
-            "cmd_v": numbers("Planner's commanded speed, m/s"),
-            "cmd_omega": numbers("Planner's commanded yaw rate, rad/s"),
-            "mode": strings("Planner mode, e.g. apf, annealing, virtual_target, done"),
-            "force_x": numbers("Potential-field force, x"),
-            "force_y": numbers("Potential-field force, y"),
-            "clearance": numbers("Distance to the nearest obstacle or robot, m"),
-            "obstacles": strings("Moving obstacle names; the lists below follow them"),
-            "obstacle_x": numbers("Moving obstacle x, m"),
-            "obstacle_y": numbers("Moving obstacle y, m"),
-            "obstacle_yaw": numbers("Moving obstacle heading, rad"),
-        },
-    )
 
 
 def _event() -> Schema:
@@ -141,5 +115,5 @@ def _summary() -> Schema:
 
 def aisle_schemas() -> dict[str, Schema]:
     """Aisle's own message schemas, by schema name."""
-    schemas = [_fleet_state(), _event(), _timing(), _summary()]
+    schemas = [_event(), _timing(), _summary()]
     return {schema["title"]: schema for schema in schemas}

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from planners.outcomes import EventKind
 
-SCHEMA_VERSION = "2"
+SCHEMA_VERSION = "3"
 """Version of this log layout, stored in the ``aisle`` metadata record; readers check it."""
 
 PROFILE = ""
-"""MCAP header profile: none of the well-known ones, as Aisle's messages are plain JSON."""
+"""MCAP header profile: none of the well-known ones, as Aisle's log mixes JSON and protobuf."""
 
 METADATA_NAME = "aisle"
 """The metadata record of the run: schema version, seed, scenario, planners, versions."""

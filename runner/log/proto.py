@@ -1,0 +1,257 @@
+"""/aisle/state as protobuf: the fleet's exact float64 columns, packed, in a schema Foxglove
+plots.
+
+A fleet state is fixed-size numeric rows, which JSON writes as 17-digit text that compresses
+poorly and parses slowly; packed protobuf doubles are the raw 8 bytes, so the values analysis
+recomputes the metrics from (x, y, v, clearance, the movers' poses) keep every bit, inf and
+NaN included. The view-only columns (heading, yaw rate, commands, potential-field force) are
+whole milli-units (mrad, mm/s, mrad/s, 1/1000 of a force unit) in zig-zag varints, one or two
+bytes each. The wire format is written and read here directly (it is a few tags, lengths and
+numpy buffers), and so is the schema: a FileDescriptorSet as MCAP's protobuf schema encoding
+asks for, which Foxglove reads to decode and plot the fields by name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+SCHEMA_NAME = "aisle.FleetState"
+
+# Field numbers of aisle.FleetState and google.protobuf.Timestamp.
+_TIMESTAMP, _ROBOTS, _MODE, _OBSTACLES = 1, 2, 3, 4
+EXACT_COLUMNS: tuple[str, ...] = ("x", "y", "v", "clearance")
+"""Per-robot float64 columns kept exact: the metrics are computed from them."""
+MILLI_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("yaw", "yaw_mrad"),
+    ("omega", "omega_mrad_s"),
+    ("cmd_v", "cmd_v_mm_s"),
+    ("cmd_omega", "cmd_omega_mrad_s"),
+    ("force_x", "force_x_milli"),
+    ("force_y", "force_y_milli"),
+)
+"""Per-robot view-only columns, by builder name and field name, in whole milli-units."""
+OBSTACLE_COLUMNS: tuple[str, ...] = ("obstacle_x", "obstacle_y", "obstacle_yaw")
+"""Per-mover float64 columns, exact."""
+
+_DOUBLES = {name: 10 + i for i, name in enumerate(EXACT_COLUMNS + OBSTACLE_COLUMNS)}
+_MILLIS = {name: 20 + i for i, (name, _) in enumerate(MILLI_COLUMNS)}
+_MILLI_FIELD = dict(MILLI_COLUMNS)
+_MILLI_LIMIT = 2**31 - 1
+"""sint32's range: a milli-unit beyond it (or not finite) is written as 0."""
+
+
+# ----------------------------------------------------------------------------- the wire
+def _varint(value: int) -> bytes:
+    """An unsigned base-128 varint."""
+    out = bytearray()
+    while value >= 0x80:
+        out.append((value & 0x7F) | 0x80)
+        value >>= 7
+    out.append(value)
+    return bytes(out)
+
+
+def _key(number: int, wire_type: int) -> bytes:
+    """A field's tag."""
+    return _varint(number << 3 | wire_type)
+
+
+def _bytes_field(number: int, data: bytes) -> bytes:
+    """A length-delimited field: bytes, a string, a packed array or a nested message."""
+    return _key(number, 2) + _varint(len(data)) + data
+
+
+def _int_field(number: int, value: int) -> bytes:
+    """A varint field (left out when 0, as proto3 does)."""
+    return _key(number, 0) + _varint(value) if value else b""
+
+
+def _strings(number: int, values: Sequence[str]) -> bytes:
+    """A repeated string field."""
+    return b"".join(_bytes_field(number, str(v).encode()) for v in values)
+
+
+def _zigzag_varints(values: np.ndarray) -> bytes:
+    """Packed sint32 values: zig-zag, then base-128 varints, vectorised over the array."""
+    z = ((values << 1) ^ (values >> 63)).astype(np.uint64)
+    if not len(z):
+        return b""
+    if int(z.max()) < 0x80:
+        return z.astype(np.uint8).tobytes()
+    groups = np.stack([(z >> (7 * k)) & 0x7F for k in range(5)], axis=1)
+    length = np.ones(len(z), dtype=np.int64)
+    for k in range(1, 5):
+        length += z >= (1 << (7 * k))
+    more = np.arange(5)[None, :] < (length[:, None] - 1)
+    out = (groups | (more.astype(np.uint64) << 7)).astype(np.uint8)
+    return out[np.arange(5)[None, :] < length[:, None]].tobytes()
+
+
+def _read_varint(data: bytes, pos: int) -> tuple[int, int]:
+    """A varint at ``pos`` and the position after it."""
+    value, shift = 0, 0
+    while True:
+        byte = data[pos]
+        pos += 1
+        value |= (byte & 0x7F) << shift
+        if byte < 0x80:
+            return value, pos
+        shift += 7
+        if shift > 63:
+            raise ValueError("varint too long")
+
+
+def _unzigzag(data: bytes) -> np.ndarray:
+    """Packed zig-zag varints as int64."""
+    raw = np.frombuffer(data, dtype=np.uint8)
+    if not len(raw):
+        return np.zeros(0, dtype=np.int64)
+    if raw.max() < 0x80:
+        z = raw.astype(np.int64)
+    else:
+        ends = np.flatnonzero(raw < 0x80)
+        starts = np.concatenate([[0], ends[:-1] + 1])
+        index = np.arange(len(raw)) - np.repeat(starts, ends - starts + 1)
+        parts = (raw & 0x7F).astype(np.int64) << (7 * index)
+        z = np.add.reduceat(parts, starts)
+    return (z >> 1) ^ -(z & 1)
+
+
+# ----------------------------------------------------------------------------- the message
+def _milli(values: np.ndarray) -> np.ndarray:
+    """Whole milli-units as int64; a value beyond sint32 or not finite becomes 0."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        scaled = np.rint(values * 1000.0)
+        ok = np.isfinite(scaled) & (np.abs(scaled) <= _MILLI_LIMIT)
+    return np.where(ok, scaled, 0.0).astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class FleetState:
+    """One /aisle/state message, built by :func:`runner.log.messages.fleet_state`.
+
+    ``doubles`` holds the exact columns, ``millis`` the view-only ones (float64, encoded as
+    whole milli-units); each per-robot column has one value per robot, in ``robots`` order.
+    """
+
+    t_ns: int
+    robots: tuple[str, ...]
+    mode: tuple[str, ...]
+    obstacles: tuple[str, ...]
+    doubles: dict[str, np.ndarray]
+    millis: dict[str, np.ndarray]
+
+    def encode(self) -> bytes:
+        """The protobuf bytes; the same state always gives the same bytes."""
+        sec, nsec = divmod(int(self.t_ns), 1_000_000_000)
+        parts = [
+            _bytes_field(_TIMESTAMP, _int_field(1, sec) + _int_field(2, nsec)),
+            _strings(_ROBOTS, self.robots),
+            _strings(_MODE, self.mode),
+            _strings(_OBSTACLES, self.obstacles),
+        ]
+        for name, number in _DOUBLES.items():
+            column = self.doubles[name]
+            if len(column):
+                parts.append(_bytes_field(number, column.astype("<f8").tobytes()))
+        for name, number in _MILLIS.items():
+            column = self.millis[name]
+            if len(column):
+                parts.append(_bytes_field(number, _zigzag_varints(_milli(column))))
+        return b"".join(parts)
+
+
+def decode_fleet_state(data: bytes) -> dict[str, object]:
+    """A /aisle/state message's fields by builder name: float64 arrays (the view-only ones
+    back in their units), lists of strings, and the timestamp as sec and nsec."""
+    out: dict[str, object] = {"robots": [], "mode": [], "obstacles": []}
+    names = {_ROBOTS: "robots", _MODE: "mode", _OBSTACLES: "obstacles"}
+    doubles = {n: name for name, n in _DOUBLES.items()}
+    millis = {n: name for name, n in _MILLIS.items()}
+    stamp = {"sec": 0, "nsec": 0}
+    pos, end = 0, len(data)
+    while pos < end:
+        key, pos = _read_varint(data, pos)
+        number, wire = key >> 3, key & 7
+        if wire == 0:
+            _, pos = _read_varint(data, pos)
+            continue
+        if wire != 2:
+            raise ValueError(f"unexpected wire type {wire} in field {number}")
+        size, pos = _read_varint(data, pos)
+        body = data[pos : pos + size]
+        if len(body) != size:
+            raise ValueError("message cut short")
+        pos += size
+        if number in names:
+            out[names[number]].append(body.decode())  # type: ignore[union-attr]
+        elif number in doubles:
+            out[doubles[number]] = np.frombuffer(body, dtype="<f8").astype(float)
+        elif number in millis:
+            out[millis[number]] = _unzigzag(body) / 1000.0
+        elif number == _TIMESTAMP:
+            p = 0
+            while p < len(body):
+                k, p = _read_varint(body, p)
+                v, p = _read_varint(body, p)
+                stamp["sec" if k >> 3 == 1 else "nsec"] = v
+    out["timestamp"] = stamp
+    empty = np.zeros(0)
+    for name in (*_DOUBLES, *_MILLIS):
+        out.setdefault(name, empty)
+    return out
+
+
+# ----------------------------------------------------------------------------- the schema
+_DOUBLE, _STRING, _MESSAGE, _SINT32, _INT64, _INT32 = 1, 9, 11, 17, 3, 5
+_OPTIONAL, _REPEATED = 1, 3
+
+
+def _field(name: str, number: int, kind: int, label: int = _OPTIONAL, type_name: str = "") -> bytes:
+    """A FieldDescriptorProto (name 1, number 3, label 4, type 5, type_name 6, json_name 10)."""
+    body = _bytes_field(1, name.encode()) + _int_field(3, number) + _int_field(4, label)
+    body += _int_field(5, kind)
+    if type_name:
+        body += _bytes_field(6, type_name.encode())
+    return body
+
+
+def _message_type(name: str, fields: Sequence[bytes]) -> bytes:
+    """A DescriptorProto: its name (1) and fields (2)."""
+    return _bytes_field(1, name.encode()) + b"".join(_bytes_field(2, f) for f in fields)
+
+
+def _file(name: str, package: str, messages: Sequence[bytes], deps: Sequence[str] = ()) -> bytes:
+    """A proto3 FileDescriptorProto: name 1, package 2, dependency 3, message_type 4, syntax 12."""
+    body = _bytes_field(1, name.encode()) + _bytes_field(2, package.encode())
+    body += b"".join(_bytes_field(3, d.encode()) for d in deps)
+    body += b"".join(_bytes_field(4, m) for m in messages)
+    return body + _bytes_field(12, b"proto3")
+
+
+def fleet_state_schema() -> bytes:
+    """The FileDescriptorSet of aisle.FleetState (with google.protobuf.Timestamp), the schema
+    data of an MCAP protobuf channel."""
+    timestamp = _file(
+        "google/protobuf/timestamp.proto",
+        "google.protobuf",
+        [_message_type("Timestamp", [_field("seconds", 1, _INT64), _field("nanos", 2, _INT32)])],
+    )
+    fields = [
+        _field("timestamp", _TIMESTAMP, _MESSAGE, type_name=".google.protobuf.Timestamp"),
+        _field("robots", _ROBOTS, _STRING, _REPEATED),
+        _field("mode", _MODE, _STRING, _REPEATED),
+        _field("obstacles", _OBSTACLES, _STRING, _REPEATED),
+    ]
+    fields += [_field(name, n, _DOUBLE, _REPEATED) for name, n in _DOUBLES.items()]
+    fields += [_field(_MILLI_FIELD[name], n, _SINT32, _REPEATED) for name, n in _MILLIS.items()]
+    state = _file(
+        "aisle/fleet_state.proto",
+        "aisle",
+        [_message_type("FleetState", fields)],
+        ["google/protobuf/timestamp.proto"],
+    )
+    return _bytes_field(1, timestamp) + _bytes_field(1, state)
