@@ -30,6 +30,17 @@ from planners.fleet_metrics import (
 from planners.metrics import path_length, smoothness, trajectory_turns
 from planners.outcomes import OUTCOMES, EventKind, Outcome
 
+#: Steps per metre (per m/s) the fleet state keeps a robot's position, speed and clearance to.
+SAMPLE_STEPS_PER_M = 1000
+
+
+def sampled(value: float) -> float:
+    """A position, speed or clearance as the fleet state keeps it, to the millimetre (inf and
+    NaN as they are). The log stores whole millimetres and the runner computes its metrics
+    from these same numbers, so the metrics of a log are the live ones, bit for bit."""
+    v = float(value)
+    return round(v * SAMPLE_STEPS_PER_M) / SAMPLE_STEPS_PER_M if math.isfinite(v) else v
+
 
 def running_samples(modes: Sequence[str]) -> np.ndarray:
     """Which of a robot's per-tick samples it was running on the floor: every sample

@@ -24,6 +24,7 @@ from planners.episode_metrics import (
     robot_metrics,
     run_samples,
     running_samples,
+    sampled,
 )
 from planners.fleet_metrics import EventLike, RobotTicks, plain_events
 from planners.outcomes import Outcome
@@ -115,10 +116,12 @@ def _mode(env: FleetEnv, stack: PlannerStack, s: RobotState) -> str:
 
 
 def _sample(env: FleetEnv, stack: PlannerStack, history: dict[str, list[Sample]]) -> None:
-    """Every robot's sample of this tick, from the same numbers the log writes."""
+    """Every robot's sample of this tick, from the same numbers the log writes (positions,
+    speeds and clearances to the millimetre)."""
     t = env.time
     for s, gap in zip(env.states, env.clearance, strict=True):
-        sample = (t, s.pose.x, s.pose.y, s.velocity.v, float(gap), _mode(env, stack, s))
+        sample = (t, sampled(s.pose.x), sampled(s.pose.y), sampled(s.velocity.v),
+                  sampled(gap), _mode(env, stack, s))  # fmt: skip
         history[s.id].append(sample)
 
 

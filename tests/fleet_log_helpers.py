@@ -12,7 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from planners.episode_metrics import FleetMetrics, RobotMetrics, robot_metrics, run_samples
+from planners.episode_metrics import (
+    FleetMetrics,
+    RobotMetrics,
+    robot_metrics,
+    run_samples,
+    sampled,
+)
 from planners.outcomes import FLEET_EVENT
 from runner.env.state import RobotEvent
 from runner.episode import Sample, episode_fleet_metrics
@@ -143,7 +149,8 @@ def simulate_shift(
             if v > 0 and rng.random() < 0.02:
                 emit("safety_slow", r, t, {"free_m": 0.4, "asked_v": v, "v": 0.5 * v})
             gap = math.inf if rng.random() < 0.02 else float(rng.uniform(0.2, 3.0))
-            shift.history[r.rid].append((t, r.x, r.y, v, gap, mode))
+            sample = (t, sampled(r.x), sampled(r.y), sampled(v), sampled(gap), mode)
+            shift.history[r.rid].append(sample)
         _deadlocks(shift, robots, k, t, emit)
         if last:
             for r in robots:

@@ -16,6 +16,7 @@ from mcap.writer import Writer
 from analysis.load import load, tick_times
 from analysis.metrics import RUNNING, analyse, deadlocks, outcome
 from analysis.scene import box_corners
+from planners.episode_metrics import sampled
 from planners.metrics import smoothness
 from runner.log.errors import CorruptLogError, ForeignLogError, LogError
 from runner.log.messages import event, fleet_state, pose_in_frame, timing
@@ -165,7 +166,8 @@ def test_square_path_figures_are_known(handmade: Path) -> None:
     assert r1.outcome == "reached" and r1.arrived
     assert r1.turns == 3
     assert r1.length_m == pytest.approx(8.0, abs=1e-9)
-    path = np.array([square(k) for k in range(81)])
+    # The fleet state keeps positions to the millimetre: the figures are of those samples.
+    path = np.array([[sampled(c) for c in square(k)] for k in range(81)])
     assert r1.smoothness == smoothness(path)
     assert r1.time_s == 80 * DT  # the runner's tick time, not the rounded log time
     assert r1.task_times_s == (30 * DT, 80 * DT)

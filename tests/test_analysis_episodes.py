@@ -78,7 +78,12 @@ def test_a_cut_log_is_analysed_as_far_as_it_goes(episodes, tmp_path: Path) -> No
     ends = sorted(r.time_s for r in live.robots)
     assert ends[-1] - ends[0] > 2.0, "the robots must not all end at once for this test"
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(path.read_bytes()[: cut_inside(path, (ends[0] + ends[-1]) / 2)])
+    # Cut in the chunk after the one that holds the first robot's end: that end is kept.
+    with open(path, "rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    kept = next(c for c in chunks if c.message_end_time >= ends[0] * 1e9).message_end_time
+    assert kept < ends[-1] * 1e9, "the log's chunks must split the robots' ends"
+    cut.write_bytes(path.read_bytes()[: cut_inside(path, kept / 1e9 + 1e-6)])
     a = analyse(load(cut))
     assert a.truncated and a.truncated_at_s is not None
     assert a.truncated_at_s < live.fleet.duration_s

@@ -12,11 +12,12 @@ from mcap.reader import make_reader
 
 from aisle.cli import main
 from analysis.load import load
+from planners.episode_metrics import sampled
 from runner.episode import EpisodeOptions, run_episode
 from runner.log import topics
 from runner.log.errors import LogError
 from runner.log.messages import fleet_state
-from runner.log.proto import fleet_state_schema
+from runner.log.proto import decode_fleet_state, fleet_state_schema
 from runner.log.reader import open_log
 from runner.scenarios import load as load_scenario
 from runner.scenarios import resolve
@@ -46,8 +47,12 @@ def test_the_protobuf_library_reads_the_fleet_state_exactly() -> None:
     data = state.encode()
     msg = _protobuf_class().FromString(data)
     assert (msg.timestamp.seconds, msg.timestamp.nanos) == (12, 345_678_901)
+    fields = {"x": "x_mm", "y": "y_mm", "v": "v_mm_s", "clearance": "clearance_mm"}
     for k, v in cols.items():
-        assert list(getattr(msg, k)) == v.tolist()  # every bit, inf included
+        whole = [round(a * 1000) if math.isfinite(a) else 2**40 for a in v.tolist()]
+        assert list(getattr(msg, fields[k])) == whole  # whole mm, inf as its marker
+        back = decode_fleet_state(data)[k]
+        assert back.tolist() == [sampled(a) for a in v.tolist()]  # the runner's own samples
     assert list(msg.yaw_mrad) == np.rint(view["yaw"] * 1000).astype(int).tolist()
     assert list(msg.force_y_milli) == [0] * n  # not finite: 0
     assert list(msg.force_x_milli) == [0] * n  # beyond sint32: 0

@@ -235,7 +235,7 @@ def test_reading_streams_with_flat_memory(tmp_path: Path) -> None:
         for i in range(2400):
             rec.write(STATE, i * 50 * MS, state(i, ids))
         written = rec.stats.message_bytes
-    assert written > 6_000_000
+    assert written > 3_000_000
 
     def peak(read: Any) -> int:
         tracemalloc.start()

@@ -168,7 +168,8 @@ def fleet_state(
     columns = _columns(per_robot, n)
     columns.update(_columns(dict(obstacle_x=obstacle_x, obstacle_y=obstacle_y,
                                  obstacle_yaw=obstacle_yaw), k))  # fmt: skip
-    doubles = {name: columns[name] for name in (*EXACT_COLUMNS, *OBSTACLE_COLUMNS)}
+    exact = (name for name, _ in EXACT_COLUMNS)
+    doubles = {name: columns[name] for name in (*exact, *OBSTACLE_COLUMNS)}
     millis = {name: columns[name] for name, _ in MILLI_COLUMNS}
     return FleetState(
         int(t_ns), tuple(str(r) for r in robots), modes, tuple(str(o) for o in obstacles),

@@ -1,14 +1,16 @@
-"""/aisle/state as protobuf: the fleet's exact float64 columns, packed, in a schema Foxglove
-plots.
+"""/aisle/state as protobuf: the fleet's columns, packed, in a schema Foxglove plots.
 
 A fleet state is fixed-size numeric rows, which JSON writes as 17-digit text that compresses
-poorly and parses slowly; packed protobuf doubles are the raw 8 bytes, so the values analysis
-recomputes the metrics from (x, y, v, clearance, the movers' poses) keep every bit, inf and
-NaN included. The view-only columns (heading, yaw rate, commands, potential-field force) are
-whole milli-units (mrad, mm/s, mrad/s, 1/1000 of a force unit) in zig-zag varints, one or two
-bytes each. The wire format is written and read here directly (it is a few tags, lengths and
-numpy buffers), and so is the schema: a FileDescriptorSet as MCAP's protobuf schema encoding
-asks for, which Foxglove reads to decode and plot the fields by name.
+poorly and parses slowly. The columns the metrics are computed from (x, y, v, clearance) are
+whole millimetres in zig-zag varints, two or three bytes each: the runner computes its
+metrics from the same millimetres (:func:`planners.episode_metrics.sampled`), so a log gives
+the live figures bit for bit; a value that is not finite has a marker of its own. The movers'
+poses are packed float64, every bit kept. The view-only columns (heading, yaw rate,
+commands, potential-field force) are whole milli-units (mrad, mm/s, mrad/s, 1/1000 of a
+force unit), one or two bytes each. The wire format is written and read here directly (a
+few tags, lengths and numpy buffers), and so is the schema: a FileDescriptorSet as MCAP's
+protobuf schema encoding asks for, which Foxglove reads to decode and plot the fields by
+name.
 """
 
 from __future__ import annotations
@@ -22,8 +24,17 @@ SCHEMA_NAME = "aisle.FleetState"
 
 # Field numbers of aisle.FleetState and google.protobuf.Timestamp.
 _TIMESTAMP, _ROBOTS, _MODE, _OBSTACLES = 1, 2, 3, 4
-EXACT_COLUMNS: tuple[str, ...] = ("x", "y", "v", "clearance")
-"""Per-robot float64 columns kept exact: the metrics are computed from them."""
+EXACT_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("x", "x_mm"),
+    ("y", "y_mm"),
+    ("v", "v_mm_s"),
+    ("clearance", "clearance_mm"),
+)
+"""Per-robot columns the metrics are computed from, by builder name and field name, in whole
+millimetres (mm/s): exactly the numbers the runner's samples hold."""
+_MM = 1000.0
+#: Markers of values that are not finite in a millimetre column: +inf, -inf and NaN.
+_MM_INF, _MM_NEG_INF, _MM_NAN = 2**40, -(2**40), -(2**40) - 1
 MILLI_COLUMNS: tuple[tuple[str, str], ...] = (
     ("yaw", "yaw_mrad"),
     ("omega", "omega_mrad_s"),
@@ -36,7 +47,9 @@ MILLI_COLUMNS: tuple[tuple[str, str], ...] = (
 OBSTACLE_COLUMNS: tuple[str, ...] = ("obstacle_x", "obstacle_y", "obstacle_yaw")
 """Per-mover float64 columns, exact."""
 
-_DOUBLES = {name: 10 + i for i, name in enumerate(EXACT_COLUMNS + OBSTACLE_COLUMNS)}
+_EXACT_FIELD = dict(EXACT_COLUMNS)
+_MMS = {name: 10 + i for i, (name, _) in enumerate(EXACT_COLUMNS)}
+_DOUBLES = {name: 10 + len(EXACT_COLUMNS) + i for i, name in enumerate(OBSTACLE_COLUMNS)}
 _MILLIS = {name: 20 + i for i, (name, _) in enumerate(MILLI_COLUMNS)}
 _MILLI_FIELD = dict(MILLI_COLUMNS)
 _MILLI_LIMIT = 2**31 - 1
@@ -75,19 +88,20 @@ def _strings(number: int, values: Sequence[str]) -> bytes:
 
 
 def _zigzag_varints(values: np.ndarray) -> bytes:
-    """Packed sint32 values: zig-zag, then base-128 varints, vectorised over the array."""
+    """Packed sint32 or sint64 values: zig-zag, then base-128 varints, vectorised."""
     z = ((values << 1) ^ (values >> 63)).astype(np.uint64)
     if not len(z):
         return b""
     if int(z.max()) < 0x80:
         return z.astype(np.uint8).tobytes()
-    groups = np.stack([(z >> (7 * k)) & 0x7F for k in range(5)], axis=1)
+    width = 1 + int(z.max()).bit_length() // 7
+    groups = np.stack([(z >> np.uint64(7 * k)) & np.uint64(0x7F) for k in range(width)], axis=1)
     length = np.ones(len(z), dtype=np.int64)
-    for k in range(1, 5):
-        length += z >= (1 << (7 * k))
-    more = np.arange(5)[None, :] < (length[:, None] - 1)
-    out = (groups | (more.astype(np.uint64) << 7)).astype(np.uint8)
-    return out[np.arange(5)[None, :] < length[:, None]].tobytes()
+    for k in range(1, width):
+        length += z >= np.uint64(1 << (7 * k))
+    more = np.arange(width)[None, :] < (length[:, None] - 1)
+    out = (groups | (more.astype(np.uint64) << np.uint64(7))).astype(np.uint8)
+    return out[np.arange(width)[None, :] < length[:, None]].tobytes()
 
 
 def _read_varint(data: bytes, pos: int) -> tuple[int, int]:
@@ -121,6 +135,27 @@ def _unzigzag(data: bytes) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- the message
+def _whole_mm(values: np.ndarray) -> np.ndarray:
+    """Whole millimetres as int64, as :func:`planners.episode_metrics.sampled` rounds them
+    (half to even); inf, -inf and NaN as their markers."""
+    v = np.asarray(values, dtype=float)
+    with np.errstate(invalid="ignore", over="ignore"):
+        mm = np.where(np.isfinite(v), np.rint(v * _MM), 0.0).astype(np.int64)
+    mm[np.isposinf(v)] = _MM_INF
+    mm[np.isneginf(v)] = _MM_NEG_INF
+    mm[np.isnan(v)] = _MM_NAN
+    return mm
+
+
+def _from_mm(mm: np.ndarray) -> np.ndarray:
+    """Metres (m/s) from whole millimetres and their markers."""
+    out = mm / _MM
+    out[mm == _MM_INF] = np.inf
+    out[mm == _MM_NEG_INF] = -np.inf
+    out[mm == _MM_NAN] = np.nan
+    return out
+
+
 def _milli(values: np.ndarray) -> np.ndarray:
     """Whole milli-units as int64; a value beyond sint32 or not finite becomes 0."""
     with np.errstate(invalid="ignore", over="ignore"):
@@ -133,8 +168,9 @@ def _milli(values: np.ndarray) -> np.ndarray:
 class FleetState:
     """One /aisle/state message, built by :func:`runner.log.messages.fleet_state`.
 
-    ``doubles`` holds the exact columns, ``millis`` the view-only ones (float64, encoded as
-    whole milli-units); each per-robot column has one value per robot, in ``robots`` order.
+    ``doubles`` holds the metric columns (written as whole millimetres) and the movers' poses,
+    ``millis`` the view-only ones (float64, encoded as whole milli-units); each per-robot
+    column has one value per robot, in ``robots`` order.
     """
 
     t_ns: int
@@ -153,6 +189,10 @@ class FleetState:
             _strings(_MODE, self.mode),
             _strings(_OBSTACLES, self.obstacles),
         ]
+        for name, number in _MMS.items():
+            column = self.doubles[name]
+            if len(column):
+                parts.append(_bytes_field(number, _zigzag_varints(_whole_mm(column))))
         for name, number in _DOUBLES.items():
             column = self.doubles[name]
             if len(column):
@@ -170,6 +210,7 @@ def decode_fleet_state(data: bytes) -> dict[str, object]:
     out: dict[str, object] = {"robots": [], "mode": [], "obstacles": []}
     names = {_ROBOTS: "robots", _MODE: "mode", _OBSTACLES: "obstacles"}
     doubles = {n: name for name, n in _DOUBLES.items()}
+    mms = {n: name for name, n in _MMS.items()}
     millis = {n: name for name, n in _MILLIS.items()}
     stamp = {"sec": 0, "nsec": 0}
     pos, end = 0, len(data)
@@ -188,6 +229,8 @@ def decode_fleet_state(data: bytes) -> dict[str, object]:
         pos += size
         if number in names:
             out[names[number]].append(body.decode())  # type: ignore[union-attr]
+        elif number in mms:
+            out[mms[number]] = _from_mm(_unzigzag(body))
         elif number in doubles:
             out[doubles[number]] = np.frombuffer(body, dtype="<f8").astype(float)
         elif number in millis:
@@ -200,13 +243,13 @@ def decode_fleet_state(data: bytes) -> dict[str, object]:
                 stamp["sec" if k >> 3 == 1 else "nsec"] = v
     out["timestamp"] = stamp
     empty = np.zeros(0)
-    for name in (*_DOUBLES, *_MILLIS):
+    for name in (*_MMS, *_DOUBLES, *_MILLIS):
         out.setdefault(name, empty)
     return out
 
 
 # ----------------------------------------------------------------------------- the schema
-_DOUBLE, _STRING, _MESSAGE, _SINT32, _INT64, _INT32 = 1, 9, 11, 17, 3, 5
+_DOUBLE, _STRING, _MESSAGE, _SINT32, _SINT64, _INT64, _INT32 = 1, 9, 11, 17, 18, 3, 5
 _OPTIONAL, _REPEATED = 1, 3
 
 
@@ -246,6 +289,7 @@ def fleet_state_schema() -> bytes:
         _field("mode", _MODE, _STRING, _REPEATED),
         _field("obstacles", _OBSTACLES, _STRING, _REPEATED),
     ]
+    fields += [_field(_EXACT_FIELD[name], n, _SINT64, _REPEATED) for name, n in _MMS.items()]
     fields += [_field(name, n, _DOUBLE, _REPEATED) for name, n in _DOUBLES.items()]
     fields += [_field(_MILLI_FIELD[name], n, _SINT32, _REPEATED) for name, n in _MILLIS.items()]
     state = _file(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from planners.outcomes import EventKind
 
-SCHEMA_VERSION = "3"
+SCHEMA_VERSION = "4"
 """Version of this log layout, stored in the ``aisle`` metadata record; readers check it."""
 
 PROFILE = ""
