@@ -33,8 +33,12 @@ TOPICS = (SCENE, STATE, EVENTS, TIMING, SUMMARY)
 """What analysis reads; every other topic is skipped without decoding."""
 
 _FIELDS = ("x", "y", "yaw", "v", "omega", "cmd_v", "cmd_omega", "clearance")
-"""The state columns a trajectory keeps: x, y, v and clearance exact (an infinite clearance,
-nothing in range, is logged as inf), the others to the milli-unit."""
+"""The state columns a trajectory keeps: x, y, v and clearance as the runner sampled them (to
+the millimetre; an infinite clearance, nothing in range, is logged as inf), the others to the
+milli-unit."""
+_VIEW_FIELDS = frozenset(("yaw", "omega", "cmd_v", "cmd_omega"))
+"""The view-only columns, written at the view rate: a tick without them holds the last ones
+(NaN before the first)."""
 
 
 def tick_times(t_ns: np.ndarray, dt: float | None) -> np.ndarray:
@@ -71,6 +75,9 @@ class _States:
         n = len(robots)
         for name, col in self.columns:
             values = msg[name]
+            if len(values) == 0 and n and name in _VIEW_FIELDS:
+                col.extend(col[-n:] if len(col) >= n else [math.nan] * n)
+                continue
             if len(values) != n:
                 raise CorruptLogError(
                     f"log file '{self.path}': /aisle/state at t = {t_ns / 1e9:g} s has "

@@ -31,6 +31,10 @@ from worlds.scenario import LogDetail
 #: (Foxglove interpolates the frames between transforms), a quarter of the 20 Hz control
 #: loop's messages and half a 10 Hz lidar's; /aisle/state keeps every tick.
 VIEW_RATE_HZ = 5.0
+#: Chunks of up to 1 MiB compress about 10 % smaller than 128 KiB ones; closing each after at
+#: most 4 s of sim time keeps what a SIGKILL can lose to 4 s of the episode, whatever the fleet.
+CHUNK_SIZE = 1024 * 1024
+CHUNK_SECONDS = 4.0
 
 #: The topics each detail leaves out (per-robot topics by their pattern).
 OMITTED: dict[str, frozenset[str]] = {
@@ -79,7 +83,9 @@ class EpisodeLog:
         self._scan_period_ns = round(1e9 / VIEW_RATE_HZ)
         if path is None:
             return
-        self._rec = Recorder(path, overwrite=True)
+        self._rec = Recorder(
+            path, chunk_size=CHUNK_SIZE, chunk_seconds=CHUNK_SECONDS, overwrite=True
+        )
         self._rec.metadata(topics.METADATA_NAME, self._metadata())
         if scenario_text:
             self._rec.attach(
@@ -170,26 +176,31 @@ class EpisodeLog:
         assert self._rec is not None
         env, stack, states = self._env, self._stack, self._env.states
         modes = [stack.mode(s.id) if s.active else s.status for s in states]
-        forces = [stack.force(s.id) for s in states]
         movers = env.mover_poses
+        view = {}
+        if (self.ticks - 1) % self._view_every == 0:
+            forces = [stack.force(s.id) for s in states]
+            view = dict(
+                yaw=[s.pose.yaw for s in states],
+                omega=[s.velocity.omega for s in states],
+                cmd_v=[s.command.v for s in states],
+                cmd_omega=[s.command.omega for s in states],
+                force_x=[f[0] for f in forces],
+                force_y=[f[1] for f in forces],
+            )
         state = messages.fleet_state(
             t_ns,
             self._ids,
             x=[s.pose.x for s in states],
             y=[s.pose.y for s in states],
-            yaw=[s.pose.yaw for s in states],
             v=[s.velocity.v for s in states],
-            omega=[s.velocity.omega for s in states],
-            cmd_v=[s.command.v for s in states],
-            cmd_omega=[s.command.omega for s in states],
             mode=modes,
-            force_x=[f[0] for f in forces],
-            force_y=[f[1] for f in forces],
             clearance=[float(g) for g in env.clearance],
             obstacles=list(movers),
             obstacle_x=[p.x for p in movers.values()],
             obstacle_y=[p.y for p in movers.values()],
             obstacle_yaw=[p.yaw for p in movers.values()],
+            **view,
         )
         self._rec.write(topics.STATE, t_ns, state)
 

@@ -27,6 +27,7 @@ from runner.log.messages import (
     fleet_state,
     frame_transforms,
     laser_scan,
+    log_entry,
     pose_in_frame,
     poses_in_frame,
     scan_ranges,
@@ -225,7 +226,7 @@ def test_builders_write_exact_foxglove_values() -> None:
     assert (q["z"], q["w"]) == (round(math.sin(0.35), 4), round(math.cos(0.35), 4))
     scan = laser_scan(0, "r1", [1.5, math.inf, 0.7549, 2.0])
     assert scan["ranges"] == [1.5, 0.0, 0.75, 2.0]  # to the centimetre
-    assert scan["intensities"] == [1, 0, 1, 1]
+    assert scan["intensities"] == []
     assert scan["end_angle"] == pytest.approx(1.5 * math.pi)
     assert scan_ranges(scan).tolist() == [1.5, math.inf, 0.75, 2.0]
     assert timing(0, "local", ["r1"], [0.00123456789])["seconds"] == [0.001235]
@@ -473,3 +474,19 @@ def test_misuse_is_refused(tmp_path: Path) -> None:
         topics.pose_topic("a/b")
     with pytest.raises(ValueError, match="compression"):
         Recorder(tmp_path / "y.mcap", compression="gzip")
+
+
+def test_chunks_close_after_chunk_seconds_of_log_time(tmp_path: Path) -> None:
+    """Large chunks still end every chunk_seconds of log time: a kill loses at most that."""
+    path = tmp_path / "timed.mcap"
+    with Recorder(path, chunk_size=1 << 24, chunk_seconds=1.0) as rec:
+        rec.metadata(topics.METADATA_NAME, run_metadata(1, "timed", {}, {}))
+        for k in range(51):  # 0 to 5 s, every 0.1 s
+            rec.write(topics.EVENTS_LOG, k * 100_000_000, log_entry(k * 100_000_000, f"tick {k}"))
+    with path.open("rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    spans = [(c.message_end_time - c.message_start_time) / 1e9 for c in chunks]
+    assert len(chunks) >= 5 and max(spans) < 1.0
+    assert sum(1 for _ in open_log(path).messages()) == 51
+    with pytest.raises(ValueError, match="chunk_seconds"):
+        Recorder(tmp_path / "bad.mcap", chunk_seconds=0.0)

@@ -2,8 +2,9 @@
 
 A message's ``timestamp`` equals its log time; speeds are m/s and rad/s. Aisle's numeric
 fields write ``null`` for a value that is not finite (an infinite clearance with nothing
-around). A laser beam that hits nothing (inf or NaN) is written as range 0 with intensity 0,
-every hit with intensity 1 (:func:`scan_ranges` turns misses back into ``inf``).
+around). A laser beam that hits nothing (inf or NaN) is written as range 0, which no hit can
+have as beams start outside the robot (:func:`scan_ranges` turns misses back into ``inf``);
+intensities are left empty, as a simulated lidar has none to give.
 
 /aisle/timing holds one message a tick for each planner layer, one wall time per call (a robot
 may appear more than once), so a 50-robot fleet's timings do not cost 50 messages a tick;
@@ -97,7 +98,7 @@ def laser_scan(
     end_angle: float | None = None,
 ) -> Message:
     """A LaserScan in ``frame_id``, beams evenly spaced (by default over a full turn), its
-    ranges to the centimetre and intensities 0 or 1: a scan is only drawn."""
+    ranges to the centimetre, misses as 0 and no intensities: a scan is only drawn."""
     r = np.asarray(ranges, dtype=float).reshape(-1)
     hit = np.isfinite(r)
     if end_angle is None:
@@ -108,16 +109,16 @@ def laser_scan(
         "pose": floor_pose(0.0, 0.0),
         "start_angle": finite(start_angle, "start_angle"),
         "end_angle": finite(end_angle, "end_angle"),
-        "ranges": np.round(np.where(hit, r, 0.0), SCAN_DECIMALS).tolist(),
-        "intensities": hit.astype(int).tolist(),
+        # A miss is the integer 0, two characters shorter than 0.0 in every scan.
+        "ranges": [v if v else 0 for v in np.round(np.where(hit, r, 0.0), SCAN_DECIMALS).tolist()],
+        "intensities": [],
     }
 
 
 def scan_ranges(message: Mapping[str, Any]) -> np.ndarray:
     """A LaserScan message's ranges with ``inf`` for beams that hit nothing."""
     r = np.asarray(message["ranges"], dtype=float)
-    hits = np.asarray(message["intensities"], dtype=float)
-    return np.where(hits > 0, r, np.inf)
+    return np.where(r > 0, r, np.inf)
 
 
 def log_entry(t_ns: int, text: str, level: str = "info", name: str = "aisle") -> Message:
@@ -140,32 +141,36 @@ def fleet_state(
     *,
     x: Numbers,
     y: Numbers,
-    yaw: Numbers,
     v: Numbers,
-    omega: Numbers,
-    cmd_v: Numbers,
-    cmd_omega: Numbers,
     mode: Sequence[str],
-    force_x: Numbers,
-    force_y: Numbers,
     clearance: Numbers,
+    yaw: Numbers = (),
+    omega: Numbers = (),
+    cmd_v: Numbers = (),
+    cmd_omega: Numbers = (),
+    force_x: Numbers = (),
+    force_y: Numbers = (),
     obstacles: Sequence[str] = (),
     obstacle_x: Numbers = (),
     obstacle_y: Numbers = (),
     obstacle_yaw: Numbers = (),
 ) -> FleetState:
     """The /aisle/state message of one control tick: per-robot columns in ``robots`` order,
-    x, y, v, clearance and the movers' poses exact, the rest to the milli-unit."""
+    x, y, v and clearance to the millimetre, the movers' poses exact. The view-only columns
+    (heading, yaw rate, commands, force; to the milli-unit) are all given or all left out:
+    the runner writes them at the view rate only, as nothing is computed from them."""
     stamp(t_ns)
     n, k = len(robots), len(obstacles)
     modes = tuple(str(m) for m in mode)
     if len(modes) != n:
         raise ValueError(f"mode has {len(modes)} values, expected {n}")
-    per_robot = dict(
-        x=x, y=y, v=v, clearance=clearance, yaw=yaw, omega=omega, cmd_v=cmd_v,
-        cmd_omega=cmd_omega, force_x=force_x, force_y=force_y,
-    )  # fmt: skip
-    columns = _columns(per_robot, n)
+    columns = _columns(dict(x=x, y=y, v=v, clearance=clearance), n)
+    view = dict(yaw=yaw, omega=omega, cmd_v=cmd_v, cmd_omega=cmd_omega, force_x=force_x,
+                force_y=force_y)  # fmt: skip
+    if all(len(c) == 0 for c in view.values()):
+        columns.update({name: np.zeros(0) for name in view})
+    else:
+        columns.update(_columns(view, n))
     columns.update(_columns(dict(obstacle_x=obstacle_x, obstacle_y=obstacle_y,
                                  obstacle_yaw=obstacle_yaw), k))  # fmt: skip
     exact = (name for name, _ in EXACT_COLUMNS)

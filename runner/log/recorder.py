@@ -1,23 +1,20 @@
 """Writing an episode log: one MCAP file, finished however the run ends.
 
-Writer, chosen by ``bench/log_writers.py`` (50 robots, 128 KiB zstd chunks; figures and the
-full comparison in ``bench/README.md``): the ``mcap`` package's own writer, messages encoded
-by orjson, on a write-through stream. Per message it costs 71 us for a 50-transform /tf, 5 us
-for a pose, 9 us for a 36-beam scan and 97 us for a 50-robot fleet state, against 279, 11,
-29 and 323 us with stdlib json; a whole 50-robot tick (77 messages) is 0.8 ms, 1.6% of a
-20 Hz tick. foxglove-sdk's typed channels write protobuf (92, 3, 9 us, and 360 us for the
-state on its JSON channel) that analysis could not read as JSON; fed our JSON it is about
-0.3 ms a tick faster, but it keeps completed chunks in a user-space buffer (killed with
-16 KiB chunks it lost 15 messages beyond the open chunk, this recorder none) and is a 54 MB
-dependency beside the ``mcap`` package that reading needs anyway.
+Writer, chosen by ``bench/log_writers.py`` (figures and the full comparison in
+``bench/README.md``): the ``mcap`` package's own writer, JSON messages encoded by orjson and
+the fleet state as protobuf (:mod:`runner.log.proto`), on a write-through stream. stdlib
+json was three to four times slower on large messages; foxglove-sdk's writer keeps completed
+chunks in a user-space buffer (killed, it lost messages beyond the open chunk; this recorder
+none) and is a 54 MB dependency beside the ``mcap`` package that reading needs anyway.
 
-The writer keeps a chunk in memory until it passes ``chunk_size`` uncompressed bytes and
-then writes the compressed chunk and its message indexes straight to the OS, so a process
-killed with SIGKILL leaves every completed chunk on disk and loses at most the open one
-(128 KiB, 2.4 ticks of a 50-robot fleet). On close, on an exception and on Ctrl-C in the
-caller's with-block, and at interpreter exit for a recorder never closed, the file is
-finished with its summary and index; a Ctrl-C that arrives during a write or the finish is
-held until it is done, so it cannot tear a record.
+The writer keeps a chunk in memory until it passes ``chunk_size`` uncompressed bytes (or,
+with ``chunk_seconds``, spans that much log time) and then writes the compressed chunk and
+its message indexes straight to the OS, so a process killed with SIGKILL leaves every
+completed chunk on disk and loses at most the open one (an episode's: 1 MiB or 4 s of sim
+time). On close, on an exception and on Ctrl-C in the caller's with-block, and at
+interpreter exit for a recorder never closed, the file is finished with its summary and
+index; a Ctrl-C that arrives during a write or the finish is held until it is done, so it
+cannot tear a record.
 
 Channels are registered from :mod:`runner.log.channels` on a topic's first message. Log and
 publish times are the given simulation time; each channel numbers its messages.
@@ -179,8 +176,11 @@ class Recorder:
         compression: str = "zstd",
         *,
         overwrite: bool = False,
+        chunk_seconds: float | None = None,
     ) -> None:
-        """Create the file (replacing one only with ``overwrite``) and write its header."""
+        """Create the file (replacing one only with ``overwrite``) and write its header; with
+        ``chunk_seconds``, a chunk is also closed once it spans that much log time, so large
+        chunks (which compress better) still bound what a SIGKILL can lose in time."""
         if compression not in _COMPRESSION:
             raise ValueError(f"compression must be one of {', '.join(_COMPRESSION)}")
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size <= 0:
@@ -192,6 +192,10 @@ class Recorder:
             chunk_size=chunk_size,
             compression=_COMPRESSION[compression],
         )
+        if chunk_seconds is not None and not chunk_seconds > 0:
+            raise ValueError(f"chunk_seconds must be positive, got {chunk_seconds!r}")
+        self._chunk_span_ns = None if chunk_seconds is None else round(chunk_seconds * 1e9)
+        self._chunk_opened_ns: int | None = None
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._sequence: dict[int, int] = {}
@@ -261,10 +265,22 @@ class Recorder:
                 channel_id = self._channel(topic)
             sequence = self._sequence[channel_id] + 1
             self._sequence[channel_id] = sequence
+            self._close_old_chunk(log_time_ns)
             self._writer.add_message(channel_id, log_time_ns, data, log_time_ns, sequence)
             self._messages += 1
             self._message_bytes += len(data)
             self._seconds += time.perf_counter() - start
+
+    def _close_old_chunk(self, log_time_ns: int) -> None:
+        """Close the open chunk when it spans ``chunk_seconds`` of log time by now."""
+        span, opened = self._chunk_span_ns, self._chunk_opened_ns
+        if span is None:
+            return
+        if opened is not None and log_time_ns - opened >= span:
+            self._writer.flush()
+            opened = None
+        if opened is None:
+            self._chunk_opened_ns = log_time_ns
 
     def attach(self, name: str, data: bytes, media_type: str, log_time_ns: int = 0) -> None:
         """Store a file (the scenario YAML, say) in the log; it is on disk when this returns."""
