@@ -148,6 +148,27 @@ class LidarModel:
         )
         return self.segments[keep]
 
+    def first_hits(
+        self,
+        offsets: np.ndarray,
+        origins: np.ndarray,
+        cos: np.ndarray,
+        sin: np.ndarray,
+        reach: np.ndarray,
+        slack: float = 0.0,
+    ) -> np.ndarray:
+        """Distance along each ray to its first fixed segment (inf: none), in one compiled
+        pass: rays ``offsets[k]`` to ``offsets[k + 1]`` start at ``origins[k]`` and test only
+        the segments within ``reach[k]`` of it; (``cos``, ``sin``) is each ray's direction.
+        ``slack`` (m) lengthens every segment at both ends, so a ray through a corner is
+        never missed by rounding (0: the segments exactly, as :meth:`scan` tests them)."""
+        return _static_hits(
+            np.ascontiguousarray(offsets, dtype=np.int64),
+            np.ascontiguousarray(origins, dtype=float), np.ascontiguousarray(cos, dtype=float),
+            np.ascontiguousarray(sin, dtype=float), np.ascontiguousarray(reach, dtype=float),
+            self.segments, self._lo, self._hi, float(slack),
+        )  # fmt: skip
+
     def scan(
         self,
         pose: Pose2D,
@@ -201,10 +222,7 @@ def static_ranges(
     pose = np.array([(p.x, p.y, p.yaw) for p in poses], dtype=float).reshape(-1, 3)
     world = pose[owner, 2] + angles
     reach = np.array([float(s.range) for s in specs], dtype=float)
-    t = _static_hits(
-        offsets, np.ascontiguousarray(pose[:, :2]), np.cos(world), np.sin(world), reach,
-        model.segments, model._lo, model._hi,
-    )  # fmt: skip
+    t = model.first_hits(offsets, pose[:, :2], np.cos(world), np.sin(world), reach)
     return [np.where(t[a:b] <= r, t[a:b], np.inf)
             for a, b, r in zip(offsets[:-1], offsets[1:], reach, strict=True)]  # fmt: skip
 
@@ -219,13 +237,14 @@ def _static_hits(
     seg: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
+    slack: float,
 ) -> np.ndarray:
     """Nearest segment hit per ray, robot by robot over the segments in its range square;
-    the arithmetic of :func:`_segment_hits`, term for term."""
+    the arithmetic of :func:`_segment_hits`, term for term (with ``slack`` 0)."""
     out = np.full(len(dx), np.inf)
     near = np.empty(len(seg), dtype=np.int64)
     for k in range(len(offsets) - 1):
-        ox, oy, r = origins[k, 0], origins[k, 1], reach[k]
+        ox, oy, r = origins[k, 0], origins[k, 1], reach[k] + slack
         n = 0
         for j in range(len(seg)):
             if (
@@ -247,7 +266,8 @@ def _static_hits(
                     continue
                 t = (wx * ey - wy * ex) / denom
                 u = (wx * dy[i] - wy * dx[i]) / denom
-                if t >= 0.0 and u >= 0.0 and u <= 1.0 and t < best:
+                du = slack / np.sqrt(ex * ex + ey * ey) if slack > 0.0 else 0.0
+                if t >= 0.0 and u >= -du and u <= 1.0 + du and t < best:
                     best = t
             out[i] = best
     return out

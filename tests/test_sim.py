@@ -535,3 +535,19 @@ def test_without_contacts_nothing_is_stepped_and_bodies_have_no_shapes(small: Wo
         sim.set_robot_pose("r", Pose2D(3.0, 3.0), Command(1.0, 0.0))
         sim.step(240)
         assert sim.robot_pose("r").x == pytest.approx(3.0, abs=1e-12)  # no physics moved it
+
+
+@pytest.mark.parametrize("corner", [(9.0, 9.5), (11.0, 10.5), (9.0, 10.5), (11.0, 9.5)])
+def test_rays_through_a_shelf_corner_are_cast_and_see_it(corner: tuple[float, float]) -> None:
+    """Without contacts a ray is cast only where it meets the static world's outline; one
+    aimed exactly at a corner, where a 2-D test could round either way, is still cast."""
+    world = _world(StaticObstacle("shelf", BoxShape((2.0, 1.0, 2.0)), Pose2D(10.0, 10.0)))
+    me = Pose2D(6.0, 7.0, math.atan2(corner[1] - 7.0, corner[0] - 6.0))
+    with Sim(world, contacts=False) as bare, Sim(world) as full:
+        for sim in (bare, full):
+            sim.add_robot("r", DIFFBOT, me)
+        skipped, cast = _beam0(bare, "r", DIFFBOT, me), _beam0(full, "r", DIFFBOT, me)
+    reach = math.dist(corner, (me.x, me.y))
+    if cast < reach + 0.01:  # PyBullet's own test meets the corner (or the face before it)
+        assert skipped == pytest.approx(cast, abs=1e-9)
+    assert math.isfinite(skipped) == math.isfinite(cast)

@@ -13,10 +13,11 @@ from itertools import pairwise
 
 import numpy as np
 
-from robots.lidar import Scan
+from robots.lidar import LidarModel, Scan
 from robots.spec import RobotSpec
 from runner.sim.errors import SimError
-from worlds.scenario import Pose2D
+from worlds.scenario import MeshShape, Pose2D
+from worlds.world import World
 
 #: Rays start this far (m) outside the scanning robot's radius, so they never hit it.
 RAY_START_GAP = 0.02
@@ -59,7 +60,11 @@ class Rays:
 
     def scans(self, hit: np.ndarray, fraction: np.ndarray) -> list[Scan]:
         """One Scan per robot from the ray answers: ranges from the centre, world points."""
-        ranges = np.where(hit, self.near + fraction * (self.far - self.near), np.inf)
+        return self.sweeps(np.where(hit, self.near + fraction * (self.far - self.near), np.inf))
+
+    def sweeps(self, ranges: np.ndarray) -> list[Scan]:
+        """One Scan per robot from each ray's range from the centre (inf: no hit)."""
+        hit = np.isfinite(ranges)
         points = np.zeros_like(self.centres)
         points[hit] = self.centres[hit] + ranges[hit, None] * self.directions[hit]
         out = []
@@ -69,6 +74,20 @@ class Rays:
                 Scan(self.angles[lo:hi], ranges[lo:hi], points[lo + index], index.astype(np.int64))
             )
         return out
+
+
+def outlines(world: World, fence: bool) -> LidarModel | None:
+    """The static world's floor outlines (and the floor's edge with a fence) as 2-D segments:
+    a ray that meets none of them cannot meet the static mesh, whose shadow they cover. None
+    for a world with mesh obstacles, whose faces seen edge-on have no shadow to cover them."""
+    obstacles = world.scenario.obstacles
+    if any(isinstance(ob.shape, MeshShape) for ob in obstacles):
+        return None
+    segments = [LidarModel.from_obstacles(obstacles).segments]
+    if fence:
+        w, h = world.scenario.floor.size
+        segments.append(np.array([[0, 0, w, 0], [w, 0, w, h], [w, h, 0, h], [0, h, 0, 0]], float))
+    return LidarModel(np.vstack(segments))
 
 
 def check_lidar(robot_id: str, spec: RobotSpec) -> None:

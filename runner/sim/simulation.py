@@ -35,7 +35,7 @@ from runner.sim.bullet import (
     yaw_of,
 )
 from runner.sim.errors import SimError
-from runner.sim.rays import Rays
+from runner.sim.rays import Rays, outlines
 from runner.sim.scenery import FENCE, FLOOR, STATIC
 from worlds.scenario import BoxShape, MovingObstacle, Pose2D
 from worlds.world import World
@@ -44,6 +44,9 @@ from worlds.world import World
 GRAVITY = 9.81
 #: Contact points closer than this (m) count as touching; Bullet also keeps near misses.
 CONTACT_DEPTH = 1e-4
+#: How far (m) before the static world's floor outline a ray is cast from, and how far the
+#: outline's edges are drawn out at their ends, so a ray through a corner is never skipped.
+OUTLINE_MARGIN = 0.01
 #: The heights every known spec's lidar scans at.
 LIDAR_HEIGHTS = frozenset(float(s.lidar.mount_height) for s in SPECS.values())
 
@@ -100,6 +103,7 @@ class Sim:
         self._profiles: dict[str, RayProfile] = {}
         self._stale: set[str] = set()  # robots drawn only whose body is not yet at its pose
         self._lidar_heights = frozenset(float(z) for z in lidar_heights)
+        self._outlines = outlines(world, fence)
         #: A GUI's window shows the floor from the first step on, after the bodies it starts
         #: with are loaded.
         self._drawing_paused = self.gui
@@ -341,9 +345,11 @@ class Sim:
 
         Robots and movers drawn only (without contacts) are hit in closed form
         (:mod:`robots.ray_shapes`), PyBullet's cast seeing the floor, the fence and the static
-        mesh; so every body in the world is still seen, each by its own shapes.
+        mesh; so every body in the world is still seen, each by its own shapes. When nothing
+        but the static world is left to PyBullet, a ray is cast only where it can meet it: from
+        just before the static world's floor outline (:func:`runner.sim.rays.outlines`) to
+        the nearest robot or mover, and not at all where it meets no outline or a robot first.
         """
-        c = self.client_id
         if not len(robot_ids) == len(specs) == len(poses):
             raise SimError(
                 f"scan needs one spec and pose per robot, got {len(robot_ids)} ids, "
@@ -355,30 +361,50 @@ class Sim:
             return []
         rays = Rays.of(robot_ids, specs, poses)
         n = len(rays.starts)
+        discs, boxes = self._drawn_shapes({float(s.lidar.mount_height) for s in specs})
+        moving = np.full(n, np.inf)
+        if len(discs) or len(boxes):
+            moving = nearest_hits(
+                rays.offsets, rays.centres, rays.directions, rays.near, rays.far,
+                rays.starts[:, 2], discs, boxes,
+            )  # fmt: skip
+        begin, end = rays.near, np.minimum(rays.far, moving)
+        if self._outlines is not None and all(r.drawn_only for r in self._robots.values()):
+            first = rays.centres[rays.offsets[:-1]]
+            edge = self._outlines.first_hits(
+                rays.offsets, first, rays.directions[:, 0], rays.directions[:, 1],
+                rays.far[rays.offsets[:-1]], OUTLINE_MARGIN,
+            )  # fmt: skip
+            begin = np.maximum(begin, edge - OUTLINE_MARGIN)
+        cast = np.flatnonzero(begin < end)
+        static = np.full(n, np.inf)
+        static[cast] = self._cast(rays, cast, begin[cast], end[cast], num_threads)
+        return rays.sweeps(np.minimum(static, moving))
+
+    def _cast(
+        self, rays: Rays, index: np.ndarray, begin: np.ndarray, end: np.ndarray, threads: int
+    ) -> np.ndarray:
+        """PyBullet's batched ray test of rays ``index`` from ``begin`` to ``end`` metres off
+        their centres: the distance from the centre of each first hit, inf where none."""
+        c = self.client_id
+        centres, directions = rays.centres[index], rays.directions[index]
+        z = rays.starts[index, 2:3]
+        starts = np.hstack([centres + begin[:, None] * directions, z])
+        ends = np.hstack([centres + end[:, None] * directions, z])
+        n = len(index)
         answers = np.empty((n, 2))  # (hit body id, hit fraction) per ray
         for lo in range(0, n, RAY_BATCH):
             hi = min(lo + RAY_BATCH, n)
             results = pb.rayTestBatch(
-                rays.starts[lo:hi],  # numpy rows: faster than building lists of them
-                rays.ends[lo:hi],
-                numThreads=num_threads,
+                starts[lo:hi],  # numpy rows: faster than building lists of them
+                ends[lo:hi],
+                numThreads=threads,
                 physicsClientId=c,
             )
             if len(results) != hi - lo:
                 raise SimError(f"PyBullet answered {len(results)} of {hi - lo} rays")
             answers[lo:hi] = [(r[0], r[2]) for r in results]
-        hit, fraction = answers[:, 0] >= 0, answers[:, 1]
-        discs, boxes = self._drawn_shapes({float(s.lidar.mount_height) for s in specs})
-        if len(discs) or len(boxes):
-            span = rays.far - rays.near
-            t = nearest_hits(
-                rays.offsets, rays.centres, rays.directions, rays.near, rays.far,
-                rays.starts[:, 2], discs, boxes,
-            )  # fmt: skip
-            nearer = t < np.where(hit, rays.near + fraction * span, np.inf)
-            hit = hit | nearer
-            fraction = np.where(nearer, (t - rays.near) / span, fraction)
-        return rays.scans(hit, fraction)
+        return np.where(answers[:, 0] >= 0, begin + answers[:, 1] * (end - begin), np.inf)
 
     def _drawn_shapes(self, heights: set[float]) -> tuple[np.ndarray, np.ndarray]:
         """The discs (K, 5) and boxes (M, 7) of every body drawn only, where they stand now."""
