@@ -13,7 +13,8 @@ shows both and their ratio. It prints, and never fails on timing.
   reset, warm-up, one tick, the log closed): an upper bound on the time to the first tick.
 - **stages**: warehouse_shift at each fleet size, one episode per size in its own process,
   wall time per robot-tick in each stage (physics, sensing, planning less its coordinator
-  and safety layer, coordination, safety, FCL checks, logging, the rest).
+  and safety layer, coordination, safety, FCL checks, logging, the rest of the tick), the
+  setup before the first tick apart (bodies loaded, the shift's distance fields).
 """
 
 from __future__ import annotations
@@ -84,6 +85,19 @@ class Process:
 
 
 @dataclass
+class Analysis:
+    """One `aisle analyse` process over a run's log."""
+
+    tree: str
+    log: str
+    messages: int
+    robot_ticks: int
+    wall_s: float
+    messages_per_s: float
+    robot_ticks_per_s: float
+
+
+@dataclass
 class Stages:
     """One warehouse_shift episode's cost per robot-tick by stage (microseconds)."""
 
@@ -91,8 +105,10 @@ class Stages:
     robots: int
     ticks: int
     wall_s: float
-    realtime: float
-    log_share: float
+    setup_s: float  # before the first tick (0 where the tree does not report it)
+    realtime: float  # whole episode, setup included
+    loop_realtime: float  # the ticks alone
+    log_share: float  # of the ticks' wall time
     log_mb_per_robot_hour: float
     us_per_robot_tick: dict[str, float] = field(default_factory=dict)
 
@@ -124,6 +140,25 @@ def whole(tree: Tree, what: str, args: list[str], robots: int, sim_s: float, fol
     return Process(what, tree.label, robots, sim_s, wall, sim_s / wall, mb)
 
 
+def analyse(tree: Tree, proc: Process, folder: Path) -> Analysis:
+    """`aisle analyse --json` of a run's log, as a whole process, against its messages."""
+    from mcap.reader import make_reader
+
+    log = folder / f"{proc.tree}-{proc.what}.mcap"
+    with log.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    messages = summary.statistics.message_count if summary and summary.statistics else 0
+    cmd = [sys.executable, "-m", "aisle", "analyse", str(log), "--json"]
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, env=_env(tree), cwd=tree.root, capture_output=True, text=True,
+                          check=False)  # fmt: skip
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"{tree.label}: aisle analyse failed:\n{done.stderr[-2000:]}")
+    ticks = round(proc.robots * proc.sim_s * 20)
+    return Analysis(tree.label, proc.what, messages, ticks, wall, messages / wall, ticks / wall)
+
+
 def startup(tree: Tree, folder: Path, repeats: int) -> float:
     """Median wall seconds of a one-tick warehouse_small process."""
     out = folder / f"{tree.label}-startup.mcap"
@@ -151,11 +186,13 @@ def stages(tree: Tree, count: int, horizon: float, folder: Path) -> Stages:
         "checks": s["checks"],
         "logging": s["logging"],
     }
-    named["other"] = max(r["wall_s"] - sum(named.values()), 0.0)
+    setup = s.get("setup", 0.0)
+    named["other"] = max(r["wall_s"] - setup - sum(named.values()), 0.0)
     per = {k: 1e6 * v / (n * ticks) for k, v in named.items()}
     mb = r["log_bytes"] / 1e6 / (n * r["sim_s"] / 3600.0)
-    return Stages(tree.label, n, r["ticks"], r["wall_s"], r["sim_s"] / r["wall_s"],
-                  s["logging"] / r["wall_s"], mb, per)  # fmt: skip
+    loop = r["wall_s"] - setup
+    return Stages(tree.label, n, r["ticks"], r["wall_s"], setup, r["sim_s"] / r["wall_s"],
+                  r["sim_s"] / loop, s["logging"] / loop, mb, per)  # fmt: skip
 
 
 @contextlib.contextmanager
@@ -171,14 +208,21 @@ def checkout(ref: str) -> Iterator[Path]:
                        check=False, capture_output=True)  # fmt: skip
 
 
-def report(procs: list[Process], ups: dict[str, float], rows: list[Stages]) -> str:
-    """The whole-process table, start-up and the stage profile."""
+def report(
+    procs: list[Process], reads: list[Analysis], ups: dict[str, float], rows: list[Stages]
+) -> str:
+    """The whole-process table, analysis, start-up and the stage profile."""
     lines = ["whole `aisle run` processes (x real = sim s / wall s; log MB per robot-hour)"]
     lines.append(f"{'run':28} {'tree':8} {'robots':>6} {'sim s':>6} {'wall s':>7} {'x real':>7}"
                  f" {'MB/robot-h':>10}")  # fmt: skip
     for p in procs:
         lines.append(f"{p.what:28} {p.tree:8} {p.robots:6d} {p.sim_s:6.0f} {p.wall_s:7.2f}"
                      f" {p.realtime:7.2f} {p.log_mb_per_robot_hour:10.2f}")  # fmt: skip
+    lines.append("")
+    lines.append("`aisle analyse --json` of the warehouse_large log, whole process")
+    for a in reads:
+        rate = f"{a.messages_per_s:9.0f} msg/s {a.robot_ticks_per_s:9.0f} robot-ticks/s"
+        lines.append(f"{a.tree:8} {a.messages:8d} messages {a.wall_s:6.2f} s {rate}")
     lines.append("")
     ups_text = ", ".join(f"{k} {v:.2f} s" for k, v in ups.items())
     lines.append(f"start-up, one-tick warehouse_small process (median): {ups_text}"
@@ -187,12 +231,14 @@ def report(procs: list[Process], ups: dict[str, float], rows: list[Stages]) -> s
     lines.append("warehouse_shift, us per robot-tick by stage")
     keys = list(rows[0].us_per_robot_tick) if rows else []
     lines.append(f"{'tree':8} {'robots':>6} " + " ".join(f"{k[:8]:>8}" for k in keys)
-                 + f" {'total':>8} {'x real':>7} {'log %':>6} {'MB/r-h':>7}")  # fmt: skip
+                 + f" {'total':>8} {'setup s':>7} {'x real':>7} {'ticks x':>7} {'log %':>6}"
+                 f" {'MB/r-h':>7}")  # fmt: skip
     for r in rows:
         total = sum(r.us_per_robot_tick.values())
         lines.append(f"{r.tree:8} {r.robots:6d} " + " ".join(
-            f"{r.us_per_robot_tick[k]:8.1f}" for k in keys) + f" {total:8.1f} {r.realtime:7.2f}"
-            f" {100 * r.log_share:6.1f} {r.log_mb_per_robot_hour:7.2f}")  # fmt: skip
+            f"{r.us_per_robot_tick[k]:8.1f}" for k in keys) + f" {total:8.1f} {r.setup_s:7.2f}"
+            f" {r.realtime:7.2f} {r.loop_realtime:7.2f} {100 * r.log_share:6.1f}"
+            f" {r.log_mb_per_robot_hour:7.2f}")  # fmt: skip
     for tree in dict.fromkeys(r.tree for r in rows):
         totals = [sum(r.us_per_robot_tick.values()) for r in rows if r.tree == tree]
         lines.append(f"{tree}: largest over smallest cost per robot-tick "
@@ -243,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.before:
             trees.insert(0, Tree("before", stack.enter_context(checkout(args.before))))
         folder = Path(stack.enter_context(tempfile.TemporaryDirectory()))
-        procs, ups, rows = [], {}, []
+        procs, reads, ups, rows = [], [], {}, []
         t = args.time
         for tree in trees:
             progress(f"{tree.label}: warm the numba caches")
@@ -261,16 +307,19 @@ def main(argv: list[str] | None = None) -> int:
             for tree in trees:
                 progress(f"{tree.label}: {what}")
                 procs.append(whole(tree, what, run_args, robots, t, folder))
+                if run_args[0] == "warehouse_large":
+                    reads.append(analyse(tree, procs[-1], folder))
         for count in args.counts:
             for tree in trees:
                 progress(f"{tree.label}: warehouse_shift stages at {count} robots")
                 rows.append(stages(tree, count, t, folder))
-    print(report(procs, ups, rows))
+    print(report(procs, reads, ups, rows))
     if args.plot:
         plot(rows, args.plot)
         progress(f"wrote {args.plot}")
     save_json(args.json, {"environment": environment(["pybullet", "numba", "mcap"]),
                           "processes": [asdict(p) for p in procs], "startup_s": ups,
+                          "analysis": [asdict(a) for a in reads],
                           "stages": [asdict(r) for r in rows]})  # fmt: skip
     return 0
 

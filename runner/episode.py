@@ -170,6 +170,7 @@ def _loop(
     obs, infos = first
     view = EpisodeView.of(env, stack) if options.gui else None
     paced_from = time.perf_counter()  # real time counts from the first tick, not from reset
+    timings.setup = paced_from - wall0
     try:
         decision = _decide(env, stack, obs, infos)
         _sample(env, stack, history)

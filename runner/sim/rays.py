@@ -64,15 +64,14 @@ class Rays:
 
     def sweeps(self, ranges: np.ndarray) -> list[Scan]:
         """One Scan per robot from each ray's range from the centre (inf: no hit)."""
-        hit = np.isfinite(ranges)
-        points = np.zeros_like(self.centres)
-        points[hit] = self.centres[hit] + ranges[hit, None] * self.directions[hit]
+        hits = np.flatnonzero(np.isfinite(ranges))
+        points = self.centres[hits] + ranges[hits, None] * self.directions[hits]
+        cuts = np.searchsorted(hits, self.offsets).tolist()
+        bounds = self.offsets.tolist()
         out = []
-        for lo, hi in pairwise(self.offsets.tolist()):
-            index = np.flatnonzero(hit[lo:hi])
-            out.append(
-                Scan(self.angles[lo:hi], ranges[lo:hi], points[lo + index], index.astype(np.int64))
-            )
+        for k, (lo, hi) in enumerate(pairwise(bounds)):
+            a, b = cuts[k], cuts[k + 1]
+            out.append(Scan(self.angles[lo:hi], ranges[lo:hi], points[a:b], hits[a:b] - lo))
         return out
 
 

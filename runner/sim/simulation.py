@@ -7,6 +7,7 @@ drives wheels, steps physics, casts the lidar rays and reports contacts.
 from __future__ import annotations
 
 import math
+import operator
 import weakref
 from collections.abc import Collection, Mapping, Sequence
 from types import MappingProxyType, TracebackType
@@ -44,6 +45,8 @@ from worlds.world import World
 GRAVITY = 9.81
 #: Contact points closer than this (m) count as touching; Bullet also keeps near misses.
 CONTACT_DEPTH = 1e-4
+#: The hit body and the hit fraction of one of PyBullet's ray answers.
+_BODY, _FRACTION = operator.itemgetter(0), operator.itemgetter(2)
 #: How far (m) before the static world's floor outline a ray is cast from, and how far the
 #: outline's edges are drawn out at their ends, so a ray through a corner is never skipped.
 OUTLINE_MARGIN = 0.01
@@ -403,19 +406,20 @@ class Sim:
             )
             if len(results) != hi - lo:
                 raise SimError(f"PyBullet answered {len(results)} of {hi - lo} rays")
-            answers[lo:hi] = [(r[0], r[2]) for r in results]
+            answers[lo:hi, 0] = np.fromiter(map(_BODY, results), float, hi - lo)
+            answers[lo:hi, 1] = np.fromiter(map(_FRACTION, results), float, hi - lo)
         return np.where(answers[:, 0] >= 0, begin + answers[:, 1] * (end - begin), np.inf)
 
     def _drawn_shapes(self, heights: set[float]) -> tuple[np.ndarray, np.ndarray]:
         """The discs (K, 5) and boxes (M, 7) of every body drawn only, where they stand now."""
-        discs, boxes = [], []
-        for rid, robot in self._robots.items():
-            if not robot.drawn_only:
-                continue
-            if not all(robot.profile.plain_at(z) for z in heights):
-                raise SimError(f"robot {rid!r} has shapes at a lidar's height that only "
+        drawn = [(rid, r) for rid, r in self._robots.items() if r.drawn_only]
+        for one in {r.spec.name: r for _, r in drawn}.values():
+            if not all(one.profile.plain_at(z) for z in heights):
+                name = one.spec.name
+                raise SimError(f"{name} robots have shapes at a lidar's height that only "
                                "PyBullet's ray test can see: scan with contacts on")  # fmt: skip
-            discs.append(robot.profile.discs_at(self._robot_poses[rid]))
+        discs = [self._robot_discs(drawn)] if drawn else []
+        boxes = []
         if not self.contacts:
             for ob, pose in self._mover_shapes.values():
                 shape = ob.shape
@@ -429,6 +433,19 @@ class Sim:
             np.vstack(discs) if discs else np.empty((0, 5)),
             np.array(boxes, dtype=float).reshape(-1, 7),
         )
+
+    def _robot_discs(self, drawn: list[tuple[str, LoadedRobot]]) -> np.ndarray:
+        """Every drawn robot's discs in the world frame, turned and moved in one pass."""
+        local = np.vstack([r.profile.discs for _, r in drawn])
+        counts = [len(r.profile.discs) for _, r in drawn]
+        at = self._robot_poses
+        poses = np.array([(at[rid].x, at[rid].y, at[rid].yaw) for rid, _ in drawn], dtype=float)
+        x, y, yaw = (np.repeat(poses[:, k], counts) for k in range(3))
+        c, s = np.cos(yaw), np.sin(yaw)
+        out = local.copy()
+        out[:, 0] = x + c * local[:, 0] - s * local[:, 1]
+        out[:, 1] = y + s * local[:, 0] + c * local[:, 1]
+        return out
 
     # ----------------------------------------------------------------------- contacts
 
