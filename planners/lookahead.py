@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+
+from planners.pyfloat import py_hypot, py_max, py_min
 
 
 @dataclass
@@ -22,22 +23,27 @@ class PathTracker:
     lookahead: float = 1.0
     window: float = 3.0
     _s: np.ndarray = field(init=False, repr=False)
-    _arc: list[float] = field(init=False, repr=False)
-    _points: list[tuple[float, float]] = field(init=False, repr=False)
-    _progress: float = field(default=0.0, init=False)
+    #: The progress (m) in a one-element array, which the compiled tick updates in place.
+    state: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         """Check the path and lookahead, and precompute the arc length at each vertex."""
-        p = np.asarray(self.path, dtype=float)
+        p = np.ascontiguousarray(np.asarray(self.path, dtype=float))
         if p.ndim != 2 or p.shape[1] != 2 or len(p) == 0:
             raise ValueError(f"a path is a non-empty (N, 2) array, got shape {p.shape}")
         if not self.lookahead > 0:
             raise ValueError(f"lookahead must be > 0, got {self.lookahead}")
         self.path = p
         seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-        self._s = np.concatenate([[0.0], np.cumsum(seg)])
-        self._arc = self._s.tolist()
-        self._points = [(float(a), float(b)) for a, b in p]
+        self._s = np.ascontiguousarray(np.concatenate([[0.0], np.cumsum(seg)]))
+        self.lookahead = float(self.lookahead)
+        self.window = float(self.window)
+        self.state = np.zeros(1)
+
+    @property
+    def arc(self) -> np.ndarray:
+        """(N,) arc length (m) at each vertex."""
+        return self._s
 
     @property
     def length(self) -> float:
@@ -47,57 +53,107 @@ class PathTracker:
     @property
     def progress(self) -> float:
         """Arc length (m) of the point on the path nearest the robot, as last tracked."""
-        return self._progress
+        return float(self.state[0])
 
     def section_ahead(self, distance: float) -> np.ndarray:
         """The path from the tracked progress to ``distance`` metres past it (clipped at
         its end), as a polyline ``(K, 2)``: the exact vertices in between, ends interpolated."""
-        s0 = self._progress
-        s1 = min(s0 + distance, self.length)
-        inner = [self._points[k] for k in range(len(self._arc)) if s0 < self._arc[k] < s1]
-        return np.array([self._at(s0), *inner, self._at(s1)], dtype=float)
+        return section_kernel(self.path, self._s, self.progress, float(distance))
 
     def clearance_ahead(self, points: np.ndarray, distance: float) -> float:
         """Smallest distance from any of ``points`` (N, 2) to the path within ``distance``
         metres ahead (inf without points): is something sensed lying on the way?"""
-        if len(points) == 0 or len(self._points) == 1:
-            return math.inf
-        pts = np.ascontiguousarray(points, dtype=np.float64)
-        return float(_polyline_clearance(self.section_ahead(distance), pts))
+        pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        return float(clearance_kernel(self.path, self._s, self.progress, float(distance), pts))
 
     def target(self, xy: tuple[float, float] | np.ndarray) -> tuple[float, float]:
-        """Update progress from the robot's position and return the lookahead point.
+        """Update progress from the robot's position and return the lookahead point (one
+        compiled call: this runs every control tick for every robot)."""
+        return track_kernel(
+            self.path, self._s, self.state, self.lookahead, self.window,
+            float(xy[0]), float(xy[1]),
+        )  # fmt: skip
 
-        Plain floats over the few segments in the window: this runs every control tick for
-        every robot, and numpy's per-call cost dominates on arrays this small.
-        """
-        x, y = float(xy[0]), float(xy[1])
-        p, s = self._points, self._arc
-        if len(p) == 1:
-            return p[0]
-        last = len(p) - 2  # index of the last segment
-        lo = min(max(bisect.bisect_right(s, self._progress) - 1, 0), last)
-        hi = min(max(bisect.bisect_right(s, self._progress + self.window), lo + 1), last + 1)
-        best, along = math.inf, self._progress
-        for k in range(lo, hi):
-            (ax, ay), (bx, by) = p[k], p[k + 1]
-            dx, dy = bx - ax, by - ay
-            length2 = max(dx * dx + dy * dy, 1e-18)
-            t = min(max(((x - ax) * dx + (y - ay) * dy) / length2, 0.0), 1.0)
-            d = math.hypot(ax + t * dx - x, ay + t * dy - y)
-            if d < best:
-                best, along = d, s[k] + t * math.sqrt(length2)
-        self._progress = max(self._progress, along)
-        return self._at(min(self._progress + self.lookahead, self.length))
 
-    def _at(self, arc: float) -> tuple[float, float]:
-        """The point ``arc`` metres along the path."""
-        s, p = self._arc, self._points
-        k = min(max(bisect.bisect_right(s, arc) - 1, 0), len(p) - 2)
-        seg = s[k + 1] - s[k]
-        t = 0.0 if seg <= 0 else min(max((arc - s[k]) / seg, 0.0), 1.0)
-        (ax, ay), (bx, by) = p[k], p[k + 1]
-        return (ax + t * (bx - ax), ay + t * (by - ay))
+@numba.njit(cache=True)
+def _bisect_right(s: np.ndarray, value: float) -> int:
+    """Python's ``bisect.bisect_right`` on the sorted arc lengths."""
+    lo, hi = 0, s.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if value < s[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@numba.njit(cache=True)
+def point_at(p: np.ndarray, s: np.ndarray, arc: float) -> tuple[float, float]:
+    """The point ``arc`` metres along the polyline ``p`` with vertex arc lengths ``s``."""
+    k = min(max(_bisect_right(s, arc) - 1, 0), p.shape[0] - 2)
+    seg = s[k + 1] - s[k]
+    t = 0.0 if seg <= 0 else py_min(py_max((arc - s[k]) / seg, 0.0), 1.0)
+    ax, ay, bx, by = p[k, 0], p[k, 1], p[k + 1, 0], p[k + 1, 1]
+    return (ax + t * (bx - ax), ay + t * (by - ay))
+
+
+@numba.njit(cache=True)
+def track_kernel(
+    p: np.ndarray, s: np.ndarray, state: np.ndarray, lookahead: float, window: float,
+    x: float, y: float,
+) -> tuple[float, float]:  # fmt: skip
+    """:meth:`PathTracker.target` on the tracker's arrays: the progress in ``state[0]``
+    moves to the nearest point within the window (never back); the lookahead point."""
+    if p.shape[0] == 1:
+        return (p[0, 0], p[0, 1])
+    progress = state[0]
+    last = p.shape[0] - 2
+    lo = min(max(_bisect_right(s, progress) - 1, 0), last)
+    hi = min(max(_bisect_right(s, progress + window), lo + 1), last + 1)
+    best, along = math.inf, progress
+    for k in range(lo, hi):
+        ax, ay, bx, by = p[k, 0], p[k, 1], p[k + 1, 0], p[k + 1, 1]
+        dx, dy = bx - ax, by - ay
+        length2 = py_max(dx * dx + dy * dy, 1e-18)
+        t = py_min(py_max(((x - ax) * dx + (y - ay) * dy) / length2, 0.0), 1.0)
+        d = py_hypot(ax + t * dx - x, ay + t * dy - y)
+        if d < best:
+            best, along = d, s[k] + t * math.sqrt(length2)
+    progress = py_max(progress, along)
+    state[0] = progress
+    return point_at(p, s, py_min(progress + lookahead, s[s.shape[0] - 1]))
+
+
+@numba.njit(cache=True)
+def section_kernel(p: np.ndarray, s: np.ndarray, s0: float, distance: float) -> np.ndarray:
+    """The polyline from arc ``s0`` to ``distance`` past it (clipped at the end): the
+    vertices strictly in between, the ends interpolated."""
+    s1 = py_min(s0 + distance, s[s.shape[0] - 1])
+    inner = 0
+    for k in range(s.shape[0]):
+        if s0 < s[k] < s1:
+            inner += 1
+    out = np.empty((inner + 2, 2), np.float64)
+    out[0, 0], out[0, 1] = point_at(p, s, s0) if p.shape[0] > 1 else (p[0, 0], p[0, 1])
+    j = 1
+    for k in range(s.shape[0]):
+        if s0 < s[k] < s1:
+            out[j, 0], out[j, 1] = p[k, 0], p[k, 1]
+            j += 1
+    out[j, 0], out[j, 1] = point_at(p, s, s1) if p.shape[0] > 1 else (p[0, 0], p[0, 1])
+    return out
+
+
+@numba.njit(cache=True)
+def clearance_kernel(
+    p: np.ndarray, s: np.ndarray, s0: float, distance: float, points: np.ndarray
+) -> float:
+    """:meth:`PathTracker.clearance_ahead` from progress ``s0``: inf without points or for a
+    one-point path."""
+    if points.shape[0] == 0 or p.shape[0] == 1:
+        return math.inf
+    return _polyline_clearance(section_kernel(p, s, s0, distance), points)
 
 
 @numba.njit(cache=True)

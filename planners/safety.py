@@ -14,13 +14,14 @@ it knows about, whatever the planner asks for.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from planners.local_types import Command
 from planners.outcomes import EventKind
-from planners.safety_kernel import check_kernel, fleet_check_kernel
+from planners.safety_kernel import check_kernel, fleet_check_kernel, fleet_guard_kernel
 from robots.kinematics import UnicycleLimits, limit_command
 from worlds.scenario import Pose2D
 
@@ -170,6 +171,52 @@ class SafetyLayer:
             and math.isfinite(velocity.omega)
         ):
             limit_command(cmd, velocity, self.limits, self.dt)
+
+
+class FleetSafety:
+    """Every robot's safety layer over a shared map, checked for the whole fleet in one
+    compiled call per tick (robot ``i`` of the fleet array is ``layers[i]``)."""
+
+    def __init__(self, layers: Sequence[SafetyLayer]) -> None:
+        """Lay the layers' limits and settings out by fleet index; they share one map."""
+        self.layers = list(layers)
+        maps = {id(layer._map) for layer in self.layers}
+        if len(maps) > 1:
+            raise ValueError("a fleet's safety layers share one map")
+        self._map = self.layers[0]._map if self.layers else _NO_SEGMENTS
+        self._limits = np.array([layer._limits for layer in self.layers]).reshape(-1, 5)
+        self._settings = np.array([layer._layer for layer in self.layers]).reshape(-1, 5)
+
+    def check(
+        self, rows: np.ndarray, states: np.ndarray, points: np.ndarray, offsets: np.ndarray,
+        fleet: np.ndarray, neighbour_range: float,
+    ) -> np.ndarray:  # fmt: skip
+        """(K, 5) each listed robot's (kind, v, omega, free, asked), as
+        :meth:`SafetyLayer.check_in_fleet` finds them (kind 0 none, 1 slow, 2 stop):
+        ``rows`` (K,) fleet indices, ``states`` (K, 7) pose, velocity and asked command,
+        ``points`` the robots' sensed points one after the other, robot j's from
+        ``offsets[j]`` to ``offsets[j + 1]``. A state that is not finite raises the limits'
+        error, as the layer does."""
+        m = self._map
+        out = fleet_guard_kernel(
+            rows, states, self._limits, self._settings, points, offsets, fleet,
+            float(neighbour_range), m.segments, m.lo, m.hi,
+        )  # fmt: skip
+        if len(out) and out[-1, 0] < 0:
+            s = states[len(out) - 1]
+            layer = self.layers[int(rows[len(out) - 1])]
+            layer._check_finite(Command(s[3], s[4]), Command(s[5], s[6]))
+            raise ValueError(f"a command or velocity that is not finite: {s[3:].tolist()}")
+        return out
+
+
+def verdict_of(cmd: Command, row: np.ndarray) -> Verdict:
+    """A row of :meth:`FleetSafety.check` as the :class:`Verdict` on ``cmd``."""
+    kind = int(row[0])
+    if kind == 0:
+        return Verdict(cmd)
+    return Verdict(Command(float(row[1]), float(row[2])), _KINDS[kind], float(row[3]),
+                   float(row[4]))  # fmt: skip
 
 
 def _rows(a: np.ndarray | None, width: int) -> np.ndarray:

@@ -231,3 +231,33 @@ def check_kernel(
     if vv <= still or braking <= still:
         return 2, 0.0, 0.0, free, rv
     return 2, 0.0, vw * braking / vv, free, rv
+
+
+@numba.njit(cache=True)
+def fleet_guard_kernel(
+    rows: np.ndarray, states: np.ndarray, limits: np.ndarray, layers: np.ndarray,
+    points: np.ndarray, offsets: np.ndarray, fleet: np.ndarray, neighbour_range: float,
+    segments: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """:func:`fleet_check_kernel` for several robots of the fleet array in one call: robot
+    ``rows[j]`` at ``states[j]`` (x, y, yaw, v, omega, asked v, asked omega) with its sensed
+    points ``points[offsets[j]:offsets[j + 1]]``, its own ``limits[j]`` and ``layers[j]``.
+    Row j of the result is (kind, v, omega, free, asked); kind -1 marks a state that is not
+    finite (the caller raises the limits' error), which stops the walk there."""
+    n = rows.shape[0]
+    out = np.zeros((n, 5), np.float64)
+    for j in range(n):
+        s = states[j]
+        if not (
+            math.isfinite(s[5]) and math.isfinite(s[6]) and math.isfinite(s[3])
+            and math.isfinite(s[4])
+        ):  # fmt: skip
+            out[j, 0] = -1.0
+            return out[: j + 1]
+        i = rows[j]
+        kind, v, omega, free, asked = fleet_check_kernel(
+            s[0], s[1], s[2], s[3], s[4], s[5], s[6], limits[i], layers[i],
+            points[offsets[j] : offsets[j + 1]], fleet, i, neighbour_range, segments, lo, hi,
+        )  # fmt: skip
+        out[j, 0], out[j, 1], out[j, 2], out[j, 3], out[j, 4] = kind, v, omega, free, asked
+    return out

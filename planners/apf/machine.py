@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -27,6 +26,13 @@ import numpy as np
 
 from planners.apf.escape import anneal_escape, lead
 from planners.apf.params import ApfParams
+from planners.apf.plain_step import (
+    DRIVE,
+    GOAL,
+    PlainStepState,
+    plain_step_kernel,
+    watch_params,
+)
 from planners.apf.scan_geometry import EPS, densified, norm
 from planners.apf.shaping import braked_command, shaped_force, stop_command
 from planners.apf.tick_kernel import PARAM_NAMES, apf_tick_kernel
@@ -34,6 +40,7 @@ from planners.apf.virtual_target import BoundaryFollower, Trap, virtual_target
 from planners.fields import nearest_per_obstacle
 from planners.local_types import Command, LocalEvent, LocalObservation
 from planners.outcomes import EventKind
+from planners.time_window import TimeWindow
 from robots.kinematics import UnicycleLimits
 
 #: A temporary target is timed as if driven at this share of the top speed: the robot
@@ -80,31 +87,46 @@ class ApfPlanner:
     annealing_iterations: int = field(default=0, init=False)
     escapes: int = field(default=0, init=False)
     _mode: Mode = field(default=Mode.APF, init=False)
+    #: The last resultant force, updated in place (the compiled step writes it).
     _last_force: np.ndarray = field(default_factory=lambda: np.zeros(2), init=False)
     _temp_target: np.ndarray | None = field(default=None, init=False)
     _temp_since: float = field(default=0.0, init=False)
     _temp_distance: float = field(default=0.0, init=False)
-    _history: deque[tuple[float, float, float, float]] = field(default_factory=deque, init=False)
+    #: (t, distance to the goal, x, y) over the last ``progress_window``.
+    _history: TimeWindow = field(default_factory=TimeWindow, init=False)
     _traps: list[Trap] = field(default_factory=list, init=False)
     _follower: BoundaryFollower = field(default_factory=BoundaryFollower, init=False)
     _follow_trap: Trap | None = field(default=None, init=False)
     #: The parameters and limits as the compiled tick reads them (see :meth:`_plain_step`).
     _tick_params: np.ndarray = field(init=False, repr=False)
     _limits: np.ndarray = field(init=False, repr=False)
+    _watch: np.ndarray = field(init=False, repr=False)
+    #: The plain step's arrays, for a caller that runs it inside a larger compiled step.
+    compiled: PlainStepState = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         """Lay the parameters out for the compiled tick."""
         self._tick_params = tick_params(self.params)
+        self._watch = watch_params(self.params)
         lim = self.limits
         self._limits = np.array(
             [lim.min_speed, lim.max_speed, lim.max_accel, lim.max_yaw_rate, lim.max_yaw_accel],
             dtype=np.float64,
         )
+        self.compiled = PlainStepState(
+            self._tick_params, self._limits, float(self.dt), self._watch, self._history,
+            self._last_force,
+        )  # fmt: skip
 
     @property
     def mode(self) -> Mode:
         """What the planner is doing now (a ``str``: the mode's log value)."""
         return self._mode
+
+    @property
+    def plain(self) -> bool:
+        """True in ``APF`` mode with no temporary target: the next step is the compiled one."""
+        return self._mode is Mode.APF and self._temp_target is None
 
     @property
     def force(self) -> tuple[float, float]:
@@ -125,13 +147,13 @@ class ApfPlanner:
     # ----------------------------------------------------------------- one control tick
     def step(self, obs: LocalObservation) -> tuple[Command, list[LocalEvent]]:
         """One command toward the target, and the events of this tick."""
-        x = np.array([obs.pose.x, obs.pose.y])
-        goal = np.asarray(obs.goal, dtype=float)
         events: list[LocalEvent] = []
         if self._mode in (Mode.DONE, Mode.GAVE_UP):
             return self._stop(obs), events
-        if self._mode is Mode.APF and self._temp_target is None:
-            return self._plain_step(obs, x, goal, events), events
+        if self.plain:
+            return self._plain_step(obs, events), events
+        x = np.array([obs.pose.x, obs.pose.y])
+        goal = np.asarray(obs.goal, dtype=float)
         to_goal = float(np.linalg.norm(goal - x))
         if to_goal <= self.params.goal_tolerance:
             self._mode = Mode.DONE
@@ -150,32 +172,45 @@ class ApfPlanner:
             return self._turn_round(tick), events
         return self._drive(obs, f), events
 
-    def _plain_step(
-        self, obs: LocalObservation, x: np.ndarray, goal: np.ndarray, events: list[LocalEvent]
-    ) -> Command:
-        """:meth:`step` in ``APF`` mode with no temporary target: the field and the braked
-        command from one compiled call; only a minimum goes on to the escapes."""
+    def _plain_step(self, obs: LocalObservation, events: list[LocalEvent]) -> Command:
+        """:meth:`step` in ``APF`` mode with no temporary target: the field, the braked
+        command and the minimum watch in one compiled call; only a minimum goes on to the
+        escapes."""
+        if self._history.full:
+            self._history.grow()
+        h = self._history
+        code, v, omega = plain_step_kernel(
+            obs.time, obs.pose.x, obs.pose.y, obs.pose.yaw, obs.velocity.v, obs.velocity.omega,
+            float(obs.target[0]), float(obs.target[1]), float(obs.goal[0]), float(obs.goal[1]),
+            _points(obs.points), _labels(obs.clusters), self._tick_params, self._limits,
+            self.dt, self._watch, h.rows, h.meta, self._last_force,
+        )  # fmt: skip
+        if code == DRIVE:
+            return Command(v, omega)
+        return self.after_plain(obs, code, events)
+
+    def after_plain(self, obs: LocalObservation, code: int, events: list[LocalEvent]) -> Command:
+        """The rest of a plain step whose compiled call said :data:`GOAL` (done) or
+        ``MINIMUM`` (the tick recorded; the escapes, from the tick's field, take over)."""
+        x = np.array([obs.pose.x, obs.pose.y])
+        if code == GOAL:
+            self._mode = Mode.DONE
+            events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, (float(x[0]), float(x[1]))))
+            return self._stop(obs)
+        goal = np.asarray(obs.goal, dtype=float)
         out = apf_tick_kernel(
             obs.pose.x, obs.pose.y, obs.pose.yaw, obs.velocity.v, obs.velocity.omega,
             float(obs.target[0]), float(obs.target[1]), float(goal[0]), float(goal[1]),
             _points(obs.points), _labels(obs.clusters), self._tick_params, self._limits,
             self.dt,
         )  # fmt: skip
-        to_goal, fx, fy, stopped, v, omega, points, clusters, nearest = out
-        if to_goal <= self.params.goal_tolerance:
-            self._mode = Mode.DONE
-            events.append(LocalEvent(EventKind.GOAL_REACHED, obs.time, (float(x[0]), float(x[1]))))
-            return self._stop(obs)
+        _, fx, fy, _, _, _, points, clusters, nearest = out
         f = np.array((fx, fy))
-        on_path = tuple(obs.target) != tuple(obs.goal)
-        if self._is_minimum(obs.time, x, goal, f, to_goal, on_path):
-            if len(obs.points) >= 2:
-                obs = dataclasses.replace(obs, points=points, clusters=clusters)
-            tick = _Tick(obs, x, goal, nearest, events)
-            tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f)})
-            return self._escape(tick)
-        self._last_force = np.zeros(2) if stopped else f
-        return Command(v, omega)
+        if len(obs.points) >= 2:
+            obs = dataclasses.replace(obs, points=points, clusters=clusters)
+        tick = _Tick(obs, x, goal, nearest, events)
+        tick.emit(EventKind.LOCAL_MINIMUM, {"force": norm(f)})
+        return self._escape(tick)
 
     def _target(self, tick: _Tick) -> np.ndarray:
         """Where to head this tick: the temporary target while it holds, else the
@@ -218,22 +253,20 @@ class ApfPlanner:
             return False
         if norm(f) < p.min_force * max(p.field_params.k_att, EPS):
             return True
-        t0, d0, x0, y0 = self._history[0]
+        t0, d0, x0, y0 = self._history.first()
         progress = math.hypot(x[0] - x0, x[1] - y0) if on_path else d0 - to_goal
         return t - t0 >= p.progress_window - EPS and progress < p.progress_min
 
     def _record(self, t: float, x: np.ndarray, to_goal: float) -> None:
         """Add this tick to the progress history and drop what is older than the window."""
-        self._history.append((t, to_goal, float(x[0]), float(x[1])))
-        while self._history and self._history[0][0] < t - self.params.progress_window:
-            self._history.popleft()
+        self._history.append(t, to_goal, float(x[0]), float(x[1]), self.params.progress_window)
 
     def _stalled(self, t: float, x: np.ndarray) -> bool:
         """Following a boundary, the robot moved less than ``progress_min`` over the last
         ``progress_window``: the way along the boundary is closed (a gap it does not fit)."""
         p = self.params
         self._record(t, x, 0.0)
-        t0, _, x0, y0 = self._history[0]
+        t0, _, x0, y0 = self._history.first()
         moved = math.hypot(x[0] - x0, x[1] - y0)
         return t - t0 >= p.progress_window - EPS and moved < p.progress_min
 
@@ -340,7 +373,7 @@ class ApfPlanner:
     # ----------------------------------------------------------------- motion
     def _stop(self, obs: LocalObservation) -> Command:
         """Brake toward standstill as fast as the limits allow (no force)."""
-        self._last_force = np.zeros(2)
+        self._last_force[:] = 0.0
         return stop_command(obs, self.limits, self.dt)
 
     def _drive_to(self, tick: _Tick, target: np.ndarray) -> Command:
@@ -352,7 +385,7 @@ class ApfPlanner:
         """Head along the force, braked to the free space ahead; stop when it is zero."""
         if norm(f) < EPS:
             return self._stop(obs)
-        self._last_force = f
+        self._last_force[:] = f
         return braked_command(self.params, obs, f, self.limits, self.dt)
 
 

@@ -10,19 +10,22 @@ from __future__ import annotations
 
 import math
 import time
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from planners.apf import ApfPlanner
+from planners.apf.plain_step import DRIVE
 from planners.interfaces import LocalPlanner
-from planners.local_types import STOP, Command, LocalObservation
+from planners.local_types import STOP, Command, LocalEvent, LocalObservation
 from planners.lookahead import PathTracker
 from planners.outcomes import EventKind
+from planners.time_window import TimeWindow
 from robots.kinematics import UnicycleLimits, heading_command
 from robots.lidar import cluster_points
 from robots.spec import RobotSpec
 from runner.env.state import RobotEvent
+from runner.policy.pilot_tick import BLOCKED, ROOM, STALLED, MapCells, pilot_tick_kernel
 from runner.policy.routing import Route, plan_route
 from worlds.scenario import Pose2D
 from worlds.world import World
@@ -59,8 +62,9 @@ class Sensed:
     def of(cls, info: dict, beams: int) -> Sensed:
         """From the environment's info for the robot: its latest scan, clustered."""
         scan = info["scan"]
-        labels = cluster_points(scan.points, scan.beam_index, beams, CLUSTER_GAP)
-        return cls(scan.points, labels, bool(info["scan_fresh"]))
+        points = np.ascontiguousarray(scan.points, dtype=np.float64).reshape(-1, 2)
+        labels = cluster_points(points, scan.beam_index, beams, CLUSTER_GAP)
+        return cls(points, labels, bool(info["scan_fresh"]))
 
     def without(self, discs: np.ndarray, margin: float = ROBOT_POINT_MARGIN) -> Sensed:
         """The points that are not on any of the discs (x, y, r): robots a coordinator
@@ -112,12 +116,24 @@ class RobotPilot:
     position: tuple[float, float] = (0.0, 0.0)
     _recoveries: int = 0
     _last_replan: float = -math.inf
-    _history: deque[tuple[float, float, float]] = field(default_factory=deque)
+    #: (t, x, y) over the last :data:`STALL_WINDOW`.
+    _history: TimeWindow = field(default_factory=TimeWindow)
     #: The fleet's coordinator routes this robot: it follows the corridors it is cleared
     #: along (:meth:`follow`) and plans no path of its own.
     routed: bool = False
     #: The coordinator keeps the robot waiting where it stands.
     waiting: bool = False
+    #: The world's map as the compiled tick checks sensed points against it (shared by a
+    #: fleet's pilots; built on first use when not given).
+    map_cells: MapCells | None = None
+    _rules: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        """Lay the pilot's rules out for the compiled tick."""
+        gap = self.spec.radius + BLOCK_CLEARANCE
+        self._rules = np.array(
+            [STALL_WINDOW, STALL_DISTANCE, REPLAN_INTERVAL, BLOCK_LOOKAHEAD, gap], dtype=float
+        )
 
     @property
     def mode(self) -> str:
@@ -204,11 +220,8 @@ class RobotPilot:
 
     def _check_stall(self, t: float, pose: Pose2D) -> bool:
         """Track displacement over :data:`STALL_WINDOW`; True when the robot has stalled."""
-        h = self._history
-        h.append((t, pose.x, pose.y))
-        while h and h[0][0] < t - STALL_WINDOW:
-            h.popleft()
-        t0, x0, y0 = h[0]
+        self._history.append(t, pose.x, pose.y, 0.0, STALL_WINDOW)
+        t0, x0, y0, _ = self._history.first()
         moved = math.hypot(pose.x - x0, pose.y - y0)
         self.stalled = t - t0 >= STALL_WINDOW - 1e-9 and moved < STALL_DISTANCE
         return self.stalled
@@ -239,6 +252,9 @@ class RobotPilot:
             return heading_command(pose, velocity, heading, 1.0, self.limits, self.dt)
         if not self.recover:
             return self._local_step(t, pose, velocity, goal, sensed)
+        planner = self.planner
+        if isinstance(planner, ApfPlanner) and planner.plain and not self.gave_up:
+            return self._compiled_step(t, pose, velocity, goal, sensed, planner)
         if self._check_stall(t, pose):
             self.emit(EventKind.STALLED, t, {"window_s": STALL_WINDOW})
             self._recover(t, pose, goal, "stall", sensed.points)
@@ -262,6 +278,50 @@ class RobotPilot:
         cmd = self._local_step(t, pose, velocity, end, sensed, routed=True)
         return cmd
 
+    def _compiled_step(
+        self, t: float, pose: Pose2D, velocity: Command, goal: tuple[float, float],
+        sensed: Sensed, planner: ApfPlanner,
+    ) -> Command:  # fmt: skip
+        """:meth:`act`'s stall watch, blocked check and plain APF step in one compiled call
+        (:mod:`runner.policy.pilot_tick`); what it stops at goes on as :meth:`act` would."""
+        if self.map_cells is None:
+            self.map_cells = MapCells.of(self.world)
+        m, c, tr = self.map_cells, planner.compiled, self.tracker
+        path, arc, progress = (tr.path, tr.arc, tr.state) if tr is not None else _NO_PATH
+        lookahead, reach = (tr.lookahead, tr.window) if tr is not None else (1.0, 1.0)
+        t0 = time.perf_counter()
+        code, a, b = pilot_tick_kernel(
+            t, pose.x, pose.y, pose.yaw, velocity.v, velocity.omega, goal[0], goal[1],
+            sensed.points, sensed.clusters, sensed.fresh, self._last_replan, self._rules,
+            self._history.rows, self._history.meta, m.mapped, m.origin[0], m.origin[1],
+            m.resolution, tr is not None, path, arc, progress, lookahead, reach,
+            c.params, c.limits, c.dt, c.watch, c.window.rows, c.window.meta, c.force,
+        )  # fmt: skip
+        if code == DRIVE:
+            self.timings.append(("local", time.perf_counter() - t0))
+            self.stalled = False
+            return Command(a, b)
+        if code == ROOM:
+            for window in (self._history, c.window):
+                if window.full:
+                    window.grow()
+            return self._compiled_step(t, pose, velocity, goal, sensed, planner)
+        self.stalled = code == STALLED
+        if code == STALLED:
+            self.emit(EventKind.STALLED, t, {"window_s": STALL_WINDOW})
+            self._recover(t, pose, goal, "stall", sensed.points)
+        elif code == BLOCKED:
+            self._plan(t, pose, goal, "blocked", sensed.points)
+        if code in (STALLED, BLOCKED):
+            return STOP if self.gave_up else self._local_step(t, pose, velocity, goal, sensed)
+        obs = LocalObservation(
+            t, pose, velocity, (a, b), goal, sensed.points, sensed.clusters, self.bounds
+        )
+        events: list[LocalEvent] = []
+        cmd = planner.after_plain(obs, code, events)
+        self.timings.append(("local", time.perf_counter() - t0))
+        return self._after_local(t, pose, goal, sensed, cmd, events, False)
+
     def _local_step(
         self, t: float, pose: Pose2D, velocity: Command, goal: tuple[float, float],
         sensed: Sensed, routed: bool = False,
@@ -274,6 +334,14 @@ class RobotPilot:
         t0 = time.perf_counter()
         cmd, events = self.planner.step(obs)
         self.timings.append(("local", time.perf_counter() - t0))
+        return self._after_local(t, pose, goal, sensed, cmd, events, routed)
+
+    def _after_local(
+        self, t: float, pose: Pose2D, goal: tuple[float, float], sensed: Sensed, cmd: Command,
+        events: list[LocalEvent], routed: bool,
+    ) -> Command:  # fmt: skip
+        """The local planner's events logged; a goal reached stops the robot, a planner
+        that gave up starts a recovery (or, routed, starts again)."""
         gave_up = False
         for e in events:
             if e.kind == EventKind.GOAL_REACHED:
@@ -292,3 +360,6 @@ class RobotPilot:
             self._recover(t, pose, goal, "gave_up", sensed.points)
             return STOP
         return cmd
+
+
+_NO_PATH = (np.zeros((1, 2)), np.zeros(1), np.zeros(1))

@@ -31,12 +31,14 @@ from planners.local_registry import make_local_planner, warm_up_local_planner
 from planners.local_types import STOP, Command
 from planners.outcomes import EventKind
 from planners.registry import make_planner
-from planners.safety import SafetyLayer, SafetyMap, SafetyParams
+from planners.safety import FleetSafety, SafetyLayer, SafetyMap, SafetyParams, verdict_of
 from robots.kinematics import UnicycleLimits
 from robots.spec import get_spec
 from runner.env import FleetEnv
 from runner.env.backends import lidar_for
+from runner.policy import pilot_tick
 from runner.policy.pilot import RobotPilot, Sensed
+from runner.policy.pilot_tick import MapCells
 from worlds.roadmap import PLACE_MARGIN, Roadmap, build_roadmap
 from worlds.scenario import PlannerChoice, Pose2D
 from worlds.world import World
@@ -107,6 +109,7 @@ class PlannerStack:
         self.choices: dict[str, PlannerChoice] = {}
         self.pilots: dict[str, RobotPilot] = {}
         bounds = (0.0, 0.0, *sc.floor.size)
+        cells = MapCells.of(env.world)
         self.coordination = self._coordination_name(sc.coordination)
         routed = self.coordination == "pibt"
         for robot, rng in zip(env.robot_configs, rngs, strict=True):
@@ -123,6 +126,7 @@ class PlannerStack:
                 robot.id, spec, limits, planner, env.world, env.dt,
                 choice.global_planner if options.follow_path else None,
                 dict(choice.global_params), options.planning, options.recover, bounds,
+                map_cells=cells,
             )  # fmt: skip
         self.safety: dict[str, SafetyLayer] = {}
         if options.safety:
@@ -131,6 +135,9 @@ class PlannerStack:
                 rid: SafetyLayer(p.spec.radius, p.limits, env.dt, SafetyParams(), shared)
                 for rid, p in self.pilots.items()
             }
+        self._fleet_safety = FleetSafety(list(self.safety.values())) if self.safety else None
+        #: Each robot's last scan and what it sensed in it (see :meth:`_sensed`).
+        self._scans: dict[str, tuple[object, Sensed]] = {}
         self._last_intervention: dict[str, EventKind | None] = dict.fromkeys(self.ids)
         #: What each robot works on, from the environment's last info (see ``mode``).
         self._work: dict[str, str] = dict.fromkeys(self.ids, "task")
@@ -188,6 +195,7 @@ class PlannerStack:
         grid_search.warm_up()
         smoothing.warm_up()
         safety.warm_up()
+        pilot_tick.warm_up()
         seen = {(c.local_planner, p.spec.name): p for c, p in
                 zip(self.choices.values(), self.pilots.values(), strict=True)}  # fmt: skip
         for (name, _), pilot in seen.items():
@@ -213,43 +221,62 @@ class PlannerStack:
             p.new_path = False
 
     def act(self, obs: Mapping[str, dict[str, np.ndarray]], infos: Mapping[str, Any]) -> Decision:
-        """Each observed robot's command for this tick."""
+        """Each observed robot's command for this tick: every pilot, then every safety layer
+        in one call for the fleet."""
         self.begin_tick()
         live = [rid for rid in self.ids if rid in obs]
         if not live:
             return Decision({})
         t = float(infos[live[0]]["time"])
-        poses = {rid: Pose2D(*(float(v) for v in obs[rid]["pose"])) for rid in live}
         fleet = infos[live[0]]["fleet"]
         view = self._view(t, obs, infos, fleet)
         plan = self._coordinate(view)
         actions: dict[str, Command] = {}
         give_up: list[str] = []
+        guarded: list[tuple[str, list[float], Command, Sensed]] = []
         self._stopped.clear()
+        waiting, replan, holds = plan.waiting, plan.replan, plan.hold
         for rid in live:
             i = self._index[rid]
             pilot, o, info = self.pilots[rid], obs[rid], infos[rid]
-            self._work[rid] = str(info.get("work", "task"))
-            if self._work[rid] == "idle" and not pilot.routed:
+            work = self._work[rid] = str(info.get("work", "task"))
+            if work == "idle" and not pilot.routed:
                 pilot.holding = pilot.stalled = False
                 actions[rid] = STOP
                 continue
-            velocity = Command(float(o["velocity"][0]), float(o["velocity"][1]))
-            goal = (float(o["goal"][0]), float(o["goal"][1]))
-            sensed = Sensed.of(info, int(pilot.spec.lidar.beams))
+            state = o["pose"].tolist()
+            pose = Pose2D(*state)
+            vel = o["velocity"].tolist()
+            velocity = Command(vel[0], vel[1])
+            goal_xy = o["goal"].tolist()
+            goal = (goal_xy[0], goal_xy[1])
+            sensed = self._sensed(rid, info, int(pilot.spec.lidar.beams))
             local = sensed.without(self._others(i, fleet)) if pilot.routed else sensed
-            pilot.waiting = bool(plan.waiting[i]) if plan.waiting is not None else False
-            if plan.replan[i]:
-                pilot.find_another_way(t, poses[rid], goal, sensed.points)
-            hold = bool(plan.hold[i])
-            cmd = pilot.act(t, poses[rid], velocity, goal, int(info["task"]), local, hold)
-            if rid in self.safety:
-                cmd = self._guard(rid, t, poses[rid], velocity, cmd, sensed.points, fleet)
+            pilot.waiting = bool(waiting[i]) if waiting is not None else False
+            if replan[i]:
+                pilot.find_another_way(t, pose, goal, sensed.points)
+            cmd = pilot.act(t, pose, velocity, goal, int(info["task"]), local, bool(holds[i]))
             actions[rid] = cmd
+            if rid in self.safety:
+                guarded.append((rid, [*state, *vel], cmd, sensed))
             if pilot.gave_up:
                 give_up.append(rid)
+        if guarded:
+            self._guard(t, guarded, fleet, actions)
         self._watch(t, view, plan.waits_for, fleet)
         return Decision(actions, give_up)
+
+    def _sensed(self, rid: str, info: Mapping[str, Any], beams: int) -> Sensed:
+        """What the robot senses: its scan clustered, once per scan (a scan that is not
+        fresh is the one of an earlier tick)."""
+        scan, fresh = info["scan"], bool(info["scan_fresh"])
+        last = self._scans.get(rid)
+        if last is not None and last[0] is scan and not fresh:
+            seen = last[1]
+            return seen if not seen.fresh else Sensed(seen.points, seen.clusters, False)
+        sensed = Sensed.of(info, beams)
+        self._scans[rid] = (scan, sensed)
+        return sensed
 
     def _view(
         self, t: float, obs: Mapping[str, dict[str, np.ndarray]], infos: Mapping[str, Any],
@@ -316,23 +343,35 @@ class PlannerStack:
         return int(np.where(ok, gap, np.inf).argmin()) if ok.any() else NOBODY
 
     def _guard(
-        self, rid: str, t: float, pose: Pose2D, velocity: Command, cmd: Command,
-        points: np.ndarray, fleet: np.ndarray,
-    ) -> Command:  # fmt: skip
-        """The command through the robot's safety layer; a new intervention is an event."""
+        self, t: float, guarded: Sequence[tuple[str, list[float], Command, Sensed]],
+        fleet: np.ndarray, actions: dict[str, Command],
+    ) -> None:  # fmt: skip
+        """Every guarded robot's command through its safety layer (one compiled call for
+        the fleet); a new intervention is an event of its robot."""
+        assert self._fleet_safety is not None
         c0 = time.perf_counter()
-        verdict = self.safety[rid].check_in_fleet(
-            pose, velocity, cmd, points, fleet, self._index[rid], NEIGHBOUR_RANGE
-        )
+        rows = np.array([self._index[rid] for rid, _, _, _ in guarded], dtype=np.int64)
+        states = np.array([[*state, cmd.v, cmd.omega] for _, state, cmd, _ in guarded])
+        clouds = [sensed.points for _, _, _, sensed in guarded]
+        offsets = np.zeros(len(clouds) + 1, dtype=np.int64)
+        np.cumsum([len(c) for c in clouds], out=offsets[1:])
+        points = np.concatenate(clouds) if offsets[-1] else np.empty((0, 2))
+        out = self._fleet_safety.check(rows, states, points, offsets, fleet, NEIGHBOUR_RANGE)
         self.safety_seconds += time.perf_counter() - c0
-        last = self._last_intervention[rid]
-        if verdict.kind is EventKind.SAFETY_STOP:
-            self._stopped.add(rid)
-        if verdict.kind is not None and verdict.kind != last:
-            detail = {"free_m": verdict.free, "asked_v": verdict.asked, "v": verdict.command.v}
-            self.pilots[rid].emit(verdict.kind, t, detail)
-        self._last_intervention[rid] = verdict.kind
-        return verdict.command
+        kinds = out[:, 0].tolist()
+        for j, (rid, _, cmd, _) in enumerate(guarded):
+            last = self._last_intervention[rid]
+            if kinds[j] == 0:
+                self._last_intervention[rid] = None
+                continue
+            verdict = verdict_of(cmd, out[j])
+            if verdict.kind is EventKind.SAFETY_STOP:
+                self._stopped.add(rid)
+            if verdict.kind != last:
+                detail = {"free_m": verdict.free, "asked_v": verdict.asked, "v": verdict.command.v}
+                self.pilots[rid].emit(verdict.kind, t, detail)
+            self._last_intervention[rid] = verdict.kind
+            actions[rid] = verdict.command
 
 
 def _near(i: int, fleet: np.ndarray) -> np.ndarray:
