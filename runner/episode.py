@@ -36,6 +36,7 @@ from runner.episode_log import EpisodeLog
 from runner.episode_view import EpisodeView
 from runner.policy.stack import Decision, PlannerStack, StackOptions, robot_generators
 from runner.sim import DriveMode
+from runner.stop import StopOnInterrupt
 from worlds.scenario import LogDetail
 from worlds.world import World
 
@@ -147,8 +148,8 @@ def run_episode(
     try:
         obs, infos = env.reset(seed=seed)
         detail = world.scenario.episode.log if options.log_detail is None else options.log_detail
-        with EpisodeLog(out, env, stack, scenario_text, detail) as log:
-            return _loop(env, stack, log, (obs, infos), options, progress, wall0, out)
+        with StopOnInterrupt() as stop, EpisodeLog(out, env, stack, scenario_text, detail) as log:
+            return _loop(env, stack, log, (obs, infos), options, progress, wall0, out, stop)
     finally:
         env.close()
 
@@ -162,8 +163,10 @@ def _loop(
     progress: Callable[[Progress], None] | None,
     wall0: float,
     out: Path | None,
+    stop: StopOnInterrupt,
 ) -> EpisodeResult:
-    """Tick until every robot has ended or time is up; the metrics of what happened."""
+    """Tick until every robot has ended, time is up or Ctrl-C asks to stop (at a tick's
+    end); the metrics of what happened."""
     history: dict[str, list[Sample]] = {rid: [] for rid in env.possible_agents}
     timings = env.timings
     interrupted = False
@@ -176,6 +179,8 @@ def _loop(
         _sample(env, stack, history)
         log.start()
         while env.agents:
+            if stop.requested:
+                raise KeyboardInterrupt
             if env.tick > 0:
                 decision = _decide(env, stack, obs, infos)
             if view is not None:
