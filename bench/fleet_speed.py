@@ -82,6 +82,7 @@ class Process:
     wall_s: float
     realtime: float
     log_mb_per_robot_hour: float
+    fleet: str  # the run's own fleet line: arrivals, orders, collisions, deadlocks
 
 
 @dataclass
@@ -119,8 +120,9 @@ def _env(tree: Tree) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(tree.root)}
 
 
-def aisle_run(tree: Tree, args: Sequence[str], out: Path) -> float:
-    """Wall seconds of one `aisle run` process (its exit status 0 or 1: robots unfinished)."""
+def aisle_run(tree: Tree, args: Sequence[str], out: Path) -> tuple[float, str]:
+    """Wall seconds of one `aisle run` process (its exit status 0 or 1: robots unfinished)
+    and the fleet line it printed."""
     cmd = [sys.executable, "-m", "aisle", "run", *args, "--out", str(out)]
     t0 = time.perf_counter()
     done = subprocess.run(cmd, env=_env(tree), cwd=tree.root, capture_output=True, text=True,
@@ -128,16 +130,17 @@ def aisle_run(tree: Tree, args: Sequence[str], out: Path) -> float:
     wall = time.perf_counter() - t0
     if done.returncode not in (0, 1):
         raise RuntimeError(f"{tree.label}: {' '.join(cmd)} failed:\n{done.stderr[-2000:]}")
-    return wall
+    fleet = [line for line in done.stdout.splitlines() if line.startswith("fleet:")]
+    return wall, fleet[0] if fleet else ""
 
 
 def whole(tree: Tree, what: str, args: list[str], robots: int, sim_s: float, folder: Path
           ) -> Process:  # fmt: skip
     """One whole process and its log's size."""
     out = folder / f"{tree.label}-{what}.mcap"
-    wall = aisle_run(tree, args, out)
+    wall, fleet = aisle_run(tree, args, out)
     mb = out.stat().st_size / 1e6 / (robots * sim_s / 3600.0)
-    return Process(what, tree.label, robots, sim_s, wall, sim_s / wall, mb)
+    return Process(what, tree.label, robots, sim_s, wall, sim_s / wall, mb, fleet)
 
 
 def analyse(tree: Tree, proc: Process, folder: Path) -> Analysis:
@@ -163,7 +166,7 @@ def startup(tree: Tree, folder: Path, repeats: int) -> float:
     """Median wall seconds of a one-tick warehouse_small process."""
     out = folder / f"{tree.label}-startup.mcap"
     args = ["warehouse_small", "--max-time", "0.05"]
-    return statistics.median(aisle_run(tree, args, out) for _ in range(repeats))
+    return statistics.median(aisle_run(tree, args, out)[0] for _ in range(repeats))
 
 
 def stages(tree: Tree, count: int, horizon: float, folder: Path) -> Stages:
@@ -218,6 +221,8 @@ def report(
     for p in procs:
         lines.append(f"{p.what:28} {p.tree:8} {p.robots:6d} {p.sim_s:6.0f} {p.wall_s:7.2f}"
                      f" {p.realtime:7.2f} {p.log_mb_per_robot_hour:10.2f}")  # fmt: skip
+    lines.append("")
+    lines.extend(f"{p.what} ({p.tree}): {p.fleet}" for p in procs)
     lines.append("")
     lines.append("`aisle analyse --json` of the warehouse_large log, whole process")
     for a in reads:
