@@ -77,6 +77,7 @@ class EpisodeLog:
         #: Fleet events (orders released) already written.
         self._fleet_written = 0
         self._gone: set[str] = set()
+        self._scan_topics = {rid: topics.scan_topic(rid) for rid in self._ids}
         self._view_every = max(1, round(1.0 / (env.dt * VIEW_RATE_HZ)))
         #: When each robot's scan was last written (sim ns), for the view rate.
         self._scan_ns: dict[str, int] = {}
@@ -230,7 +231,7 @@ class EpisodeLog:
                 self._scan_ns[rid] = t_ns
                 scan = self._env.scans[rid]
                 msg = messages.laser_scan(t_ns, rid, scan.ranges, float(scan.angles[0]))
-                self._rec.write(topics.scan_topic(rid), t_ns, msg)
+                self._rec.write(self._scan_topics[rid], t_ns, msg)
 
     def _paths_and_events(self, t_ns: int) -> None:
         """New global paths, and every event since the last tick (the fleet's last)."""
@@ -242,8 +243,9 @@ class EpisodeLog:
                     topics.path_topic(s.id), t_ns, messages.poses_in_frame(t_ns, pilot.path)
                 )
             done_env, done_pilot = self._written[s.id]
-            self._events([*s.events[done_env:], *pilot.events[done_pilot:]])
-            self._written[s.id] = (len(s.events), len(pilot.events))
+            if len(s.events) != done_env or len(pilot.events) != done_pilot:
+                self._events([*s.events[done_env:], *pilot.events[done_pilot:]])
+                self._written[s.id] = (len(s.events), len(pilot.events))
         fleet = self._env.fleet_events
         self._events(fleet[self._fleet_written :])
         self._fleet_written = len(fleet)

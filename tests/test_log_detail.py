@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from hypothesis import given
+from hypothesis import strategies as st
 from mcap.reader import make_reader
 
 from aisle.cli import main
@@ -17,7 +19,7 @@ from runner.episode import EpisodeOptions, run_episode
 from runner.log import topics
 from runner.log.errors import LogError
 from runner.log.messages import fleet_state
-from runner.log.proto import decode_fleet_state, fleet_state_schema
+from runner.log.proto import _unzigzag, _zigzag_varints, decode_fleet_state, fleet_state_schema
 from runner.log.reader import open_log
 from runner.scenarios import load as load_scenario
 from runner.scenarios import resolve
@@ -141,3 +143,19 @@ def test_a_bad_episode_log_key_names_it(tmp_path: Path, capsys) -> None:
     out = str(tmp_path / "x.mcap")
     code, err = _cli(["run", "warehouse_small", "--set", "episode.log=loud", "--out", out], capsys)
     assert code == 2 and "episode.log" in err and len(err.strip().splitlines()) == 1
+
+
+@given(st.lists(st.integers(-(2**41), 2**41), max_size=60))
+def test_packed_zigzag_varints_round_trip(values: list[int]) -> None:
+    """The compiled varint packer against the decoder and the plain definition."""
+    arr = np.array(values, dtype=np.int64)
+    data = _zigzag_varints(arr)
+    assert _unzigzag(data).tolist() == values
+    expected = bytearray()
+    for v in values:
+        z = (v << 1) ^ (v >> 63)
+        while z >= 0x80:
+            expected.append((z & 0x7F) | 0x80)
+            z >>= 7
+        expected.append(z)
+    assert data == bytes(expected)

@@ -90,6 +90,10 @@ def poses_in_frame(
     return {"timestamp": stamp(t_ns), "frame_id": frame_id, "poses": poses}
 
 
+#: The pose of a frame's own origin (a scan's, in its robot's frame).
+_ORIGIN = floor_pose(0.0, 0.0)
+
+
 def laser_scan(
     t_ns: int,
     frame_id: str,
@@ -100,17 +104,18 @@ def laser_scan(
     """A LaserScan in ``frame_id``, beams evenly spaced (by default over a full turn), its
     ranges to the centimetre, misses as 0 and no intensities: a scan is only drawn."""
     r = np.asarray(ranges, dtype=float).reshape(-1)
-    hit = np.isfinite(r)
     if end_angle is None:
         end_angle = start_angle + 2.0 * math.pi * (len(r) - 1) / max(len(r), 1)
+    cm = np.round(r, SCAN_DECIMALS)
+    cm[~np.isfinite(cm)] = 0.0
     return {
         "timestamp": stamp(t_ns),
         "frame_id": frame_id,
-        "pose": floor_pose(0.0, 0.0),
+        "pose": _ORIGIN,
         "start_angle": finite(start_angle, "start_angle"),
         "end_angle": finite(end_angle, "end_angle"),
         # A miss is the integer 0, two characters shorter than 0.0 in every scan.
-        "ranges": [v if v else 0 for v in np.round(np.where(hit, r, 0.0), SCAN_DECIMALS).tolist()],
+        "ranges": [v or 0 for v in cm.tolist()],
         "intensities": [],
     }
 

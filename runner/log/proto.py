@@ -15,6 +15,7 @@ name.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -82,9 +83,21 @@ def _int_field(number: int, value: int) -> bytes:
     return _key(number, 0) + _varint(value) if value else b""
 
 
+@functools.lru_cache(maxsize=4096)
+def _string_field(number: int, value: str) -> bytes:
+    """One string of a repeated field, encoded once: ids and modes repeat every tick."""
+    return _bytes_field(number, value.encode())
+
+
+@functools.lru_cache(maxsize=64)
+def _strings_cached(number: int, values: tuple[str, ...]) -> bytes:
+    """A whole repeated string field, encoded once per distinct list (the robots' ids)."""
+    return b"".join(_string_field(number, v) for v in values)
+
+
 def _strings(number: int, values: Sequence[str]) -> bytes:
     """A repeated string field."""
-    return b"".join(_bytes_field(number, str(v).encode()) for v in values)
+    return b"".join(_string_field(number, str(v)) for v in values)
 
 
 def _zigzag_varints(values: np.ndarray) -> bytes:
@@ -185,7 +198,7 @@ class FleetState:
         sec, nsec = divmod(int(self.t_ns), 1_000_000_000)
         parts = [
             _bytes_field(_TIMESTAMP, _int_field(1, sec) + _int_field(2, nsec)),
-            _strings(_ROBOTS, self.robots),
+            _strings_cached(_ROBOTS, self.robots),
             _strings(_MODE, self.mode),
             _strings(_OBSTACLES, self.obstacles),
         ]
