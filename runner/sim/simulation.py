@@ -351,7 +351,8 @@ class Sim:
         mesh; so every body in the world is still seen, each by its own shapes. When nothing
         but the static world is left to PyBullet, a ray is cast only where it can meet it: from
         just before the static world's floor outline (:func:`runner.sim.rays.outlines`) to
-        the nearest robot or mover, and not at all where it meets no outline or a robot first.
+        the nearest robot or mover (first 2 cm of it, where a shelf's side is, then the rest
+        for rays that passed), and not at all where it meets no outline or a robot first.
         """
         if not len(robot_ids) == len(specs) == len(poses):
             raise SimError(
@@ -372,15 +373,23 @@ class Sim:
                 rays.starts[:, 2], discs, boxes,
             )  # fmt: skip
         begin, end = rays.near, np.minimum(rays.far, moving)
-        if self._outlines is not None and all(r.drawn_only for r in self._robots.values()):
+        prefilter = self._outlines is not None and all(r.drawn_only for r in self._robots.values())
+        if prefilter:
             first = rays.centres[rays.offsets[:-1]]
             edge = self._outlines.first_hits(
                 rays.offsets, first, rays.directions[:, 0], rays.directions[:, 1],
                 rays.far[rays.offsets[:-1]], OUTLINE_MARGIN,
             )  # fmt: skip
             begin = np.maximum(begin, edge - OUTLINE_MARGIN)
-        cast = np.flatnonzero(begin < end)
         static = np.full(n, np.inf)
+        if prefilter:
+            # Most rays meet a shelf's side where they cross its outline: a short ray there
+            # first, the rest of the way only for those that pass over or under.
+            near_end = np.minimum(end, begin + 2 * OUTLINE_MARGIN)
+            cast = np.flatnonzero(begin < near_end)
+            static[cast] = self._cast(rays, cast, begin[cast], near_end[cast], num_threads)
+            begin = np.where(np.isfinite(static), end, near_end)
+        cast = np.flatnonzero(begin < end)
         static[cast] = self._cast(rays, cast, begin[cast], end[cast], num_threads)
         return rays.sweeps(np.minimum(static, moving))
 
