@@ -56,10 +56,13 @@ class Row:
 
 
 def bare_stepping(name: str, steps: int) -> float:
-    """Wall time of ``steps`` physics steps of the same bodies, with nothing else running."""
+    """Wall time of ``steps`` physics steps of the same bodies, with nothing else running.
+
+    The bodies keep their contacts: a kinematic episode steps no physics at all, so this is
+    what stepping PyBullet at the episode's physics rate would cost, the peer to beat."""
     world = load(resolve(name))
     settings = world.scenario.episode
-    with Sim(world, physics_dt=settings.physics_dt, contacts=False) as sim:
+    with Sim(world, physics_dt=settings.physics_dt) as sim:
         for robot in world.scenario.robots:
             sim.add_robot(robot.id, get_spec(robot.spec), robot.start)
         movers = Movers(world.scenario.moving)

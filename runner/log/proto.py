@@ -54,6 +54,9 @@ _DOUBLES = {name: 10 + len(EXACT_COLUMNS) + i for i, name in enumerate(OBSTACLE_
 _MILLIS = {name: 20 + i for i, (name, _) in enumerate(MILLI_COLUMNS)}
 _MILLI_FIELD = dict(MILLI_COLUMNS)
 _MILLI_LIMIT = 2**31 - 1
+#: Up to this many values a message's varints are written in plain Python: quicker than
+#: numpy's fixed cost per call for a small fleet.
+_FEW = 256
 """sint32's range: a milli-unit beyond it (or not finite) is written as 0."""
 
 
@@ -102,11 +105,14 @@ def _strings(number: int, values: Sequence[str]) -> bytes:
 
 def _zigzag_varints(values: np.ndarray) -> bytes:
     """Packed sint32 or sint64 values: zig-zag, then base-128 varints, vectorised."""
+    return _varint_bytes(np.asarray(values, dtype=np.int64))[0].tobytes()
+
+
+def _varint_bytes(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The zig-zag varint bytes of int64 values, one after another, and each one's length."""
     z = ((values << 1) ^ (values >> 63)).astype(np.uint64)
-    if not len(z):
-        return b""
-    if int(z.max()) < 0x80:
-        return z.astype(np.uint8).tobytes()
+    if not len(z) or int(z.max()) < 0x80:
+        return z.astype(np.uint8), np.ones(len(z), dtype=np.int64)
     width = 1 + int(z.max()).bit_length() // 7
     groups = np.stack([(z >> np.uint64(7 * k)) & np.uint64(0x7F) for k in range(width)], axis=1)
     length = np.ones(len(z), dtype=np.int64)
@@ -114,7 +120,26 @@ def _zigzag_varints(values: np.ndarray) -> bytes:
         length += z >= np.uint64(1 << (7 * k))
     more = np.arange(width)[None, :] < (length[:, None] - 1)
     out = (groups | (more.astype(np.uint64) << np.uint64(7))).astype(np.uint8)
-    return out[np.arange(width)[None, :] < length[:, None]].tobytes()
+    return out[np.arange(width)[None, :] < length[:, None]], length
+
+
+def _packed_fields(fields: Sequence[tuple[int, np.ndarray]]) -> list[bytes]:
+    """Packed zig-zag varint fields of int64 columns, all encoded in one vectorised pass
+    (a small fleet's columns are a few values each, where numpy's cost is per call)."""
+    if not fields:
+        return []
+    if sum(len(c) for _, c in fields) <= _FEW:
+        return [
+            _bytes_field(n, b"".join(_varint((v << 1) ^ (v >> 63)) for v in c.tolist()))
+            for n, c in fields
+        ]
+    data, lengths = _varint_bytes(np.concatenate([column for _, column in fields]))
+    ends = np.concatenate([[0], np.cumsum(lengths)])[np.cumsum([0, *(len(c) for _, c in fields)])]
+    raw = data.tobytes()
+    return [
+        _bytes_field(number, raw[a:b])
+        for (number, _), a, b in zip(fields, ends[:-1].tolist(), ends[1:].tolist(), strict=True)
+    ]
 
 
 def _read_varint(data: bytes, pos: int) -> tuple[int, int]:
@@ -202,18 +227,22 @@ class FleetState:
             _strings(_MODE, self.mode),
             _strings(_OBSTACLES, self.obstacles),
         ]
-        for name, number in _MMS.items():
-            column = self.doubles[name]
-            if len(column):
-                parts.append(_bytes_field(number, _zigzag_varints(_whole_mm(column))))
+        mms = [(n, self.doubles[name]) for name, n in _MMS.items() if len(self.doubles[name])]
+        millis = [(n, self.millis[name]) for name, n in _MILLIS.items() if len(self.millis[name])]
+        ints = []
+        if mms:
+            whole = _whole_mm(np.concatenate([c for _, c in mms]))
+            ints += [(n, part) for (n, _), part in zip(mms, np.split(whole, len(mms)), strict=True)]
+        parts.extend(_packed_fields(ints))
         for name, number in _DOUBLES.items():
             column = self.doubles[name]
             if len(column):
                 parts.append(_bytes_field(number, column.astype("<f8").tobytes()))
-        for name, number in _MILLIS.items():
-            column = self.millis[name]
-            if len(column):
-                parts.append(_bytes_field(number, _zigzag_varints(_milli(column))))
+        ints = []
+        if millis:
+            scaled = _milli(np.concatenate([c for _, c in millis]))
+            ints = [(n, p) for (n, _), p in zip(millis, np.split(scaled, len(millis)), strict=True)]
+        parts.extend(_packed_fields(ints))
         return b"".join(parts)
 
 
