@@ -123,6 +123,9 @@ def write_log(path: Path, robots: int, ticks: int, seed: int = 5) -> int:
     omega = np.gradient(np.unwrap(yaw, axis=0), DT, axis=0)
     clearance = rng.uniform(0.3, 3.0, (ticks, robots))
     clearance[rng.random((ticks, robots)) < 0.05] = math.inf
+    # The fleet state keeps these to the millimetre, and the live figures are of those.
+    x, y, v, clearance = (np.where(np.isfinite(a), np.rint(a * 1000.0) / 1000.0, a)
+                          for a in (x, y, v, clearance))  # fmt: skip
     modes = np.full((ticks, robots), "apf", dtype=object)
     modes[-1] = "reached"
     tasks = {r: [[f"t{k}", [1.0, 1.0]] for k in range(1, ticks // TASK_EVERY + 1)] for r in ids}

@@ -159,3 +159,21 @@ def test_packed_zigzag_varints_round_trip(values: list[int]) -> None:
             z >>= 7
         expected.append(z)
     assert data == bytes(expected)
+
+
+def test_a_state_between_view_ticks_leaves_the_view_columns_out() -> None:
+    """Heading, commands and force are written at the view rate; the ticks between carry
+    only the columns the metrics are computed from."""
+    kw = dict(x=[1.0, 2.0], y=[0.5, 0.25], v=[0.3, 0.0], clearance=[1.5, math.inf],
+              mode=["apf", "wait"])  # fmt: skip
+    view = dict(yaw=[0.1, -0.2], omega=[0.0, 0.5], cmd_v=[0.3, 0.0], cmd_omega=[0.0, 0.5],
+                force_x=[1.0, 2.0], force_y=[0.0, -1.0])  # fmt: skip
+    full = decode_fleet_state(fleet_state(0, ["a", "b"], **kw, **view).encode())
+    bare = fleet_state(50_000_000, ["a", "b"], **kw)
+    thin = decode_fleet_state(bare.encode())
+    assert full["yaw"].tolist() == [0.1, -0.2] and len(thin["yaw"]) == 0
+    assert thin["x"].tolist() == full["x"].tolist() == [1.0, 2.0]
+    assert thin["clearance"].tolist() == [1.5, math.inf]
+    assert len(bare.encode()) < len(fleet_state(0, ["a", "b"], **kw, **view).encode())
+    with pytest.raises(ValueError, match="yaw has 1 values"):
+        fleet_state(0, ["a", "b"], **kw, **{**view, "yaw": [0.1]})

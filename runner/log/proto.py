@@ -232,7 +232,8 @@ class FleetState:
         ints = []
         if mms:
             whole = _whole_mm(np.concatenate([c for _, c in mms]))
-            ints += [(n, part) for (n, _), part in zip(mms, np.split(whole, len(mms)), strict=True)]
+            cuts = np.cumsum([len(c) for _, c in mms])[:-1]
+            ints += [(n, part) for (n, _), part in zip(mms, np.split(whole, cuts), strict=True)]
         parts.extend(_packed_fields(ints))
         for name, number in _DOUBLES.items():
             column = self.doubles[name]
@@ -241,53 +242,73 @@ class FleetState:
         ints = []
         if millis:
             scaled = _milli(np.concatenate([c for _, c in millis]))
-            ints = [(n, p) for (n, _), p in zip(millis, np.split(scaled, len(millis)), strict=True)]
+            cuts = np.cumsum([len(c) for _, c in millis])[:-1]
+            ints = [(n, p) for (n, _), p in zip(millis, np.split(scaled, cuts), strict=True)]
         parts.extend(_packed_fields(ints))
         return b"".join(parts)
 
 
 def decode_fleet_state(data: bytes) -> dict[str, object]:
     """A /aisle/state message's fields by builder name: float64 arrays (the view-only ones
-    back in their units), lists of strings, and the timestamp as sec and nsec."""
+    back in their units), lists of strings, and the timestamp as sec and nsec. Every packed
+    integer column is unpacked in one numpy pass, as a state is read for every tick."""
     out: dict[str, object] = {"robots": [], "mode": [], "obstacles": []}
-    names = {_ROBOTS: "robots", _MODE: "mode", _OBSTACLES: "obstacles"}
-    doubles = {n: name for name, n in _DOUBLES.items()}
-    mms = {n: name for name, n in _MMS.items()}
-    millis = {n: name for name, n in _MILLIS.items()}
     stamp = {"sec": 0, "nsec": 0}
+    packed: list[tuple[str, bool, bytes]] = []  # (name, whole mm?, body)
     pos, end = 0, len(data)
     while pos < end:
-        key, pos = _read_varint(data, pos)
+        key = data[pos]
+        if key < 0x80:
+            pos += 1
+        else:
+            key, pos = _read_varint(data, pos)
         number, wire = key >> 3, key & 7
         if wire == 0:
             _, pos = _read_varint(data, pos)
             continue
         if wire != 2:
             raise ValueError(f"unexpected wire type {wire} in field {number}")
-        size, pos = _read_varint(data, pos)
+        size = data[pos] if pos < end else 0x80
+        if size < 0x80:
+            pos += 1
+        else:
+            size, pos = _read_varint(data, pos)
         body = data[pos : pos + size]
         if len(body) != size:
             raise ValueError("message cut short")
         pos += size
-        if number in names:
-            out[names[number]].append(body.decode())  # type: ignore[union-attr]
-        elif number in mms:
-            out[mms[number]] = _from_mm(_unzigzag(body))
-        elif number in doubles:
-            out[doubles[number]] = np.frombuffer(body, dtype="<f8").astype(float)
-        elif number in millis:
-            out[millis[number]] = _unzigzag(body) / 1000.0
+        name = _STRING_NAMES.get(number)
+        if name is not None:
+            out[name].append(body.decode())  # type: ignore[union-attr]
+        elif number in _MM_NAMES:
+            packed.append((_MM_NAMES[number], True, body))
+        elif number in _MILLI_NAMES:
+            packed.append((_MILLI_NAMES[number], False, body))
+        elif number in _DOUBLE_NAMES:
+            out[_DOUBLE_NAMES[number]] = np.frombuffer(body, dtype="<f8").astype(float)
         elif number == _TIMESTAMP:
             p = 0
             while p < len(body):
                 k, p = _read_varint(body, p)
                 v, p = _read_varint(body, p)
                 stamp["sec" if k >> 3 == 1 else "nsec"] = v
+    if packed:
+        values = _unzigzag(b"".join(body for _, _, body in packed))
+        counts = [sum(1 for byte in body if byte < 0x80) for _, _, body in packed]
+        for (name, mm, _), column in zip(packed, np.split(values, np.cumsum(counts)[:-1]),
+                                         strict=True):  # fmt: skip
+            out[name] = _from_mm(column) if mm else column / 1000.0
     out["timestamp"] = stamp
     empty = np.zeros(0)
     for name in (*_MMS, *_DOUBLES, *_MILLIS):
         out.setdefault(name, empty)
     return out
+
+
+_STRING_NAMES = {_ROBOTS: "robots", _MODE: "mode", _OBSTACLES: "obstacles"}
+_MM_NAMES = {n: name for name, n in _MMS.items()}
+_MILLI_NAMES = {n: name for name, n in _MILLIS.items()}
+_DOUBLE_NAMES = {n: name for name, n in _DOUBLES.items()}
 
 
 # ----------------------------------------------------------------------------- the schema
