@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 @dataclass(frozen=True)
@@ -76,23 +77,46 @@ class RightOfWay:
         if n < 2:
             self.tired, self.blocker = np.zeros(n, dtype=bool), np.full(n, -1)
             return np.zeros(n, dtype=bool)
-        diff = xy[None, :, :] - xy[:, None, :]  # [i, j] = j - i
-        dist = np.hypot(diff[..., 0], diff[..., 1])
-        gap = dist - radius[:, None] - radius[None, :]
-        bearing = np.arctan2(diff[..., 1], diff[..., 0]) - yaw[:, None]
-        ahead = np.cos(bearing) > math.cos(p.cone)
         bold = self._bold_until > t
         rank = np.arange(n) - np.where(bold, n, 0)
-        higher = rank[None, :] < rank[:, None]  # [i, j]: j goes before i
         brake = np.abs(speed) ** 2 / (2.0 * accel) + np.abs(speed) * p.reaction
-        horizon = p.margin + brake[:, None] + brake[None, :]
-        close = (gap < horizon) & ahead & higher & active[None, :] & active[:, None]
-        np.fill_diagonal(close, False)
-        wait = close.any(axis=1) & active & ~bold
-        self.blocker = np.where(wait, np.where(close, gap, np.inf).argmin(axis=1), -1)
+        # No robot farther than this from another can be in its way: a pair is close only
+        # within its gap horizon, at most the margin, both brakes and both radii.
+        reach = p.margin + 2.0 * float(brake.max()) + 2.0 * float(radius.max())
+        i, j = _ordered_pairs(xy, reach)
+        diff = xy[j] - xy[i]
+        gap = np.hypot(diff[:, 0], diff[:, 1]) - radius[i] - radius[j]
+        bearing = np.arctan2(diff[:, 1], diff[:, 0]) - yaw[i]
+        ahead = np.cos(bearing) > math.cos(p.cone)
+        horizon = p.margin + brake[i] + brake[j]
+        close = (gap < horizon) & ahead & (rank[j] < rank[i]) & active[j] & active[i]
+        wait = np.zeros(n, dtype=bool)
+        wait[i[close]] = True
+        wait &= active & ~bold
+        # Each waiting robot's blocker: the nearest robot it gives way to (ties: the first).
+        ci, cj, cg = i[close], j[close], gap[close]
+        order = np.lexsort((cj, cg, ci))
+        first = order[np.r_[True, ci[order][1:] != ci[order][:-1]]] if len(order) else order
+        self.blocker = np.full(n, -1)
+        self.blocker[ci[first]] = cj[first]
+        self.blocker[~wait] = -1
         self._waited = np.where(wait, self._waited + dt, 0.0)
         tired = self._waited >= p.patience
         self._bold_until = np.where(tired, t + p.patience, self._bold_until)
         self._waited[tired] = 0.0
         self.tired = tired
         return wait
+
+
+def _ordered_pairs(xy: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Every ordered pair (i, j), i != j, of points at most ``reach`` apart, sorted by i then
+    j: the fleet's near pairs from a k-d tree instead of all N x N of them."""
+    n = len(xy)
+    if not math.isfinite(reach):
+        i, j = np.nonzero(~np.eye(n, dtype=bool))
+        return i, j
+    pairs = cKDTree(xy).query_pairs(reach, output_type="ndarray")
+    i = np.concatenate([pairs[:, 0], pairs[:, 1]]).astype(np.int64)
+    j = np.concatenate([pairs[:, 1], pairs[:, 0]]).astype(np.int64)
+    order = np.lexsort((j, i))
+    return i[order], j[order]

@@ -80,3 +80,36 @@ def test_a_person_gives_way_earlier_to_a_robot_coming_fast():
     slow.advance(0.05, robot, np.array([0.3]), np.array([0.0]))
     fast.advance(0.05, robot, np.array([0.3]), np.array([1.2**2 / 2.0]))
     assert not slow.waiting["p"] and fast.waiting["p"]
+
+
+def _dense(rule: RightOfWay, t, xy, yaw, radius, active, speed, accel):
+    """The rule over every pair, as an N x N matrix: the reference for the near pairs."""
+    p, n = rule.params, len(xy)
+    diff = xy[None, :, :] - xy[:, None, :]
+    gap = np.hypot(diff[..., 0], diff[..., 1]) - radius[:, None] - radius[None, :]
+    ahead = np.cos(np.arctan2(diff[..., 1], diff[..., 0]) - yaw[:, None]) > math.cos(p.cone)
+    bold = rule._bold_until > t
+    rank = np.arange(n) - np.where(bold, n, 0)
+    brake = np.abs(speed) ** 2 / (2.0 * accel) + np.abs(speed) * p.reaction
+    horizon = p.margin + brake[:, None] + brake[None, :]
+    close = (gap < horizon) & ahead & (rank[None, :] < rank[:, None])
+    close &= active[None, :] & active[:, None]
+    np.fill_diagonal(close, False)
+    wait = close.any(axis=1) & active & ~bold
+    return wait, np.where(wait, np.where(close, gap, np.inf).argmin(axis=1), -1)
+
+
+@given(st.integers(2, 60), st.integers(0, 2**31), st.floats(3.0, 40.0))
+def test_near_pairs_give_the_dense_rule_s_waits_and_blockers(n: int, seed: int, size: float):
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0, size, (n, 2))
+    xy[rng.random(n) < 0.1] = xy[0]  # robots on top of each other: gap ties
+    yaw = rng.uniform(-math.pi, math.pi, n)
+    radius, accel = rng.uniform(0.15, 0.55, n), rng.uniform(0.5, 2.0, n)
+    speed, active = rng.uniform(-0.3, 1.5, n), rng.random(n) < 0.85
+    rule = RightOfWay(TrafficParams(), n)
+    rule._bold_until = np.where(rng.random(n) < 0.2, 1.0, -math.inf)
+    expected = _dense(rule, 0.0, xy, yaw, radius, active, speed, accel)
+    wait = rule.waits(0.0, 0.05, xy, yaw, radius, active, speed, accel)
+    assert wait.tolist() == expected[0].tolist()
+    assert rule.blocker is not None and rule.blocker.tolist() == expected[1].tolist()
