@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "analyse": "analyse",
     "compare": "compare",
     "planners": "planners",
+    "sweep": "sweep",
 }
 
 EXIT_USAGE = 2
