@@ -26,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "compare": "compare",
     "planners": "planners",
     "sweep": "sweep",
+    "smoke": "smoke",
 }
 
 EXIT_USAGE = 2
