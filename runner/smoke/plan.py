@@ -19,8 +19,9 @@ TASK_LIMIT_S = 60.0
 #: The sim time of a smoke episode of a lifelong scenario (orders for the whole episode):
 #: long enough for the first orders to be dropped.
 LIFELONG_LIMIT_S = 30.0
-#: The seed every smoke episode runs with, so a smoke run is the same run each time.
-SMOKE_SEED = 0
+#: The seed of a scenario that names none (a scenario's own seed is used otherwise, so a
+#: smoke episode is the run `aisle run SCENARIO` makes).
+DEFAULT_SEED = 0
 
 
 class SmokeInputError(AisleError):
@@ -78,24 +79,27 @@ def smoke_cases(names: list[str], max_time: float | None, log: str = "fleet") ->
             _, doc = read_document(file)
         except ScenarioError as exc:
             raise SmokeInputError(str(exc).splitlines()[0]) from None
-        lifelong, own = _scenario_facts(doc.value)
+        lifelong, own, seed = _scenario_facts(doc.value)
         limit = max_time if max_time is not None else default_limit(lifelong, own)
         case_name = _unique(file.stem, taken)
         settings = EpisodeSettings(max_time=limit, log=log)  # type: ignore[arg-type]
-        episode = SweepEpisode(case_name, case_name, file, (), SMOKE_SEED, settings)
+        episode = SweepEpisode(case_name, case_name, file, (), seed, settings)
         cases.append(SmokeCase(case_name, lifelong, own, episode))
     return cases
 
 
-def _scenario_facts(value: object) -> tuple[bool, float]:
-    """Whether a scenario document has an order stream, and its own sim-time limit (its
-    validation is the episode's business: a scenario that fails it is an ERROR case)."""
+def _scenario_facts(value: object) -> tuple[bool, float, int]:
+    """Whether a scenario document has an order stream, its own sim-time limit and its seed
+    (its validation is the episode's business: a scenario that fails it is an ERROR case)."""
     top = value if isinstance(value, dict) else {}
+    seed = top.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        seed = DEFAULT_SEED
     episode = top.get("episode")
     own = episode.get("max_time") if isinstance(episode, dict) else None
     if isinstance(own, bool) or not isinstance(own, (int, float)) or own <= 0:
         own = ScenarioEpisode().max_time
-    return top.get("orders") is not None, float(own)
+    return top.get("orders") is not None, float(own), seed
 
 
 def _unique(name: str, taken: set[str]) -> str:
