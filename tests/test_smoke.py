@@ -102,3 +102,19 @@ def test_a_threshold_replaces_the_default_check_on_its_metric(tmp_path: Path) ->
     row["outcome_stuck"] = 0
     assert judge(case, row).failures == ("collisions = 2, expected == 0",)
     assert judge(case, row, checks).status is Status.PASS
+
+
+def test_a_scenario_that_fails_validation_is_an_error_case_and_the_rest_still_run(
+    tmp_path: Path,
+) -> None:
+    bad = tmp_path / "bad_floor.yaml"
+    text = (ROOT / "worlds" / "scenarios" / "trap_single.yaml").read_text(encoding="utf-8")
+    bad.write_text(text.replace("resolution: 0.05", "resolution: -1"), encoding="utf-8")
+    report = tmp_path / "smoke.xml"
+    done = _smoke(bad, "trap_single", "--junit", report)
+    assert done.returncode == 1, done.stderr
+    assert "ERROR bad_floor" in done.stdout or "ERROR  bad_floor" in done.stdout
+    assert "PASS  trap_single" in done.stdout
+    cases = {c.get("name"): c for c in ET.parse(report).getroot().findall("testcase")}
+    assert cases["bad_floor"].find("error") is not None
+    assert cases["trap_single"].find("error") is None
