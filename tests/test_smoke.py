@@ -118,3 +118,9 @@ def test_a_scenario_that_fails_validation_is_an_error_case_and_the_rest_still_ru
     cases = {c.get("name"): c for c in ET.parse(report).getroot().findall("testcase")}
     assert cases["bad_floor"].find("error") is not None
     assert cases["trap_single"].find("error") is None
+
+
+def test_a_missing_criteria_file_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    done = _smoke("trap_single", "--criteria", tmp_path / "nope.yaml")
+    assert done.returncode == 2
+    assert done.stderr.strip().count("\n") == 0 and "no such criteria file" in done.stderr

@@ -60,17 +60,18 @@ class Catalog:
     local_planners: Collection[str] | None = None
 
 
-def read_document(path: Path) -> tuple[str, YamlDocument]:
-    """Read and parse a scenario file; unreadable or malformed YAML is a ScenarioError."""
+def read_document(path: Path, what: str = "scenario file") -> tuple[str, YamlDocument]:
+    """Read and parse a YAML file of Aisle's (``what`` names it in messages: a scenario,
+    sweep or criteria file); unreadable or malformed YAML is a ScenarioError."""
     label = str(path)
     fields = Fields(label, YamlDocument(None, {}), path.parent)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        fields.add((), "no such scenario file")
+        fields.add((), f"no such {what}")
         raise ScenarioError(fields.problems) from None
     except IsADirectoryError:
-        fields.add((), "is a directory, not a scenario file")
+        fields.add((), f"is a directory, not a {what}")
         raise ScenarioError(fields.problems) from None
     except UnicodeDecodeError:
         fields.add((), "not a text file (not UTF-8)")

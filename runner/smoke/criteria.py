@@ -13,8 +13,8 @@ from pathlib import Path
 
 from runner.sweep.rows import FLEET_COLUMNS
 from worlds.errors import AisleError
-from worlds.scenario_fields import Fields
-from worlds.yaml_lines import YamlSyntaxError, parse_yaml
+from worlds.scenario_fields import Fields, ScenarioError
+from worlds.scenario_file import read_document
 
 #: The comparisons a threshold may use, longest first so ``>=`` is not read as ``>``.
 OPERATORS: dict[str, Callable[[float, float], bool]] = {
@@ -76,15 +76,10 @@ def parse_threshold(metric: str, text: str) -> Check | str:
 def load_criteria(path: Path, scenarios: Collection[str]) -> dict[str, tuple[Check, ...]]:
     """Each scenario's checks from a criteria file; a scenario name not in ``scenarios`` (the
     shipped ones and those of this run) or a metric not in FleetMetrics is a problem."""
-    label = str(path)
     try:
-        doc = parse_yaml(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CriteriaError(f"{label}: no such criteria file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CriteriaError(f"{label}: cannot read the criteria file ({exc})") from None
-    except YamlSyntaxError as exc:
-        raise CriteriaError(f"{label}:{exc.line} (document): invalid YAML: {exc}") from None
+        label, doc = read_document(path, "criteria file")
+    except ScenarioError as exc:
+        raise CriteriaError(str(exc)) from None
     f = Fields(label, doc, path.parent)
     out: dict[str, tuple[Check, ...]] = {}
     top = doc.value if doc.value is not None else {}

@@ -19,7 +19,7 @@ from worlds.overrides import OverrideError, apply_overrides
 from worlds.scenario import LOG_DETAILS, LogDetail
 from worlds.scenario_fields import Fields, ScenarioError
 from worlds.scenario_file import read_document
-from worlds.yaml_lines import YamlDocument, YamlSyntaxError, parse_yaml
+from worlds.yaml_lines import YamlDocument
 
 TOP_KEYS = ("name", "scenarios", "seeds", "grid", "episode")
 EPISODE_KEYS = ("max_time", "log", "backend")
@@ -64,15 +64,10 @@ class SweepSpec:
 
 def load_spec(path: Path) -> SweepSpec:
     """Read and check a sweep file; a SweepSpecError with every problem found."""
-    label = str(path)
     try:
-        doc = parse_yaml(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SweepSpecError(f"{label}: no such sweep file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SweepSpecError(f"{label}: cannot read the sweep file ({exc})") from None
-    except YamlSyntaxError as exc:
-        raise SweepSpecError(f"{label}:{exc.line} (document): invalid YAML: {exc}") from None
+        label, doc = read_document(path, "sweep file")
+    except ScenarioError as exc:
+        raise SweepSpecError(str(exc)) from None
     f = Fields(label, doc, path.parent)
     spec = _parse(f, path)
     if f.problems or spec is None:
