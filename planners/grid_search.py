@@ -98,7 +98,7 @@ def warm_up() -> None:
     search_kernel(occ, 0, 0, 1, 1, 3, 2, True, 0.5, 0, False, True, 16)
 
 
-def _empty_result(
+def empty_result(
     name: str,
     status: PlanStatus,
     expansions: int = 0,
@@ -157,11 +157,11 @@ def grid_search(
     start = (int(start[0]), int(start[1]))
     goal = (int(goal[0]), int(goal[1]))
     if not (grid.in_bounds(start) and grid.in_bounds(goal)):
-        return _empty_result(name, PlanStatus.OUT_OF_BOUNDS)
+        return empty_result(name, PlanStatus.OUT_OF_BOUNDS)
     if not grid.is_free(start):
-        return _empty_result(name, PlanStatus.START_OCCUPIED)
+        return empty_result(name, PlanStatus.START_OCCUPIED)
     if not grid.is_free(goal):
-        return _empty_result(name, PlanStatus.GOAL_OCCUPIED)
+        return empty_result(name, PlanStatus.GOAL_OCCUPIED)
     warm_up()
     occ = grid.occupied.view(np.uint8)
     t0 = time.perf_counter()
@@ -170,7 +170,7 @@ def grid_search(
     elapsed = time.perf_counter() - t0
     if code != 0:
         status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH
-        return _empty_result(name, status, int(expansions), elapsed, expanded)
+        return empty_result(name, status, int(expansions), elapsed, expanded)
     nodes = nodes[::-1]
     cells = np.stack([nodes % grid.width, nodes // grid.width], axis=1)
     return PlanResult(

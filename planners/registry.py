@@ -1,4 +1,5 @@
-"""Named global planners: each name is a :class:`SearchConfig` of the one grid search."""
+"""Named global planners: each name is a configuration of one of two searches, the grid
+search (:class:`SearchConfig`) or the search over (cell, heading) (:class:`TurnSearchConfig`)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from planners.grid_search import Heuristic, SearchConfig, TieBreak, grid_search
+from planners.grid_search import warm_up as warm_up_grid_search
+from planners.turn_search import TurnSearchConfig, turn_search
+from planners.turn_search import warm_up as warm_up_turn_search
 from planners.types import PlanResult
 from worlds.errors import AisleError
 from worlds.grid import Cell, OccupancyGrid
@@ -18,17 +22,29 @@ class UnknownPlannerError(AisleError):
 
 @dataclass(frozen=True)
 class SearchPlanner:
-    """A named configuration of the grid search; start and goal are given per call (an
+    """A named configuration of a search; start and goal are given per call (an
     :class:`~planners.interfaces.GlobalPlanner`)."""
 
     name: str
-    config: SearchConfig
+    config: SearchConfig | TurnSearchConfig
     summary: str
 
     def plan(self, grid: OccupancyGrid, start: Cell, goal: Cell) -> PlanResult:
         """Plan on ``grid`` from ``start`` to ``goal`` (cells ``(ix, iy)``)."""
+        if isinstance(self.config, TurnSearchConfig):
+            return turn_search(grid, start, goal, self.config, self.name)
         return grid_search(grid, start, goal, self.config, self.name)
 
+    def warm_up(self) -> None:
+        """Load this planner's compiled kernel now, so none compiles inside a timed region."""
+        if isinstance(self.config, TurnSearchConfig):
+            warm_up_turn_search()
+        else:
+            warm_up_grid_search()
+
+
+#: Metres of travel one turn of ``astar-turn-cost`` weighs as, unless ``turn_cost`` is given.
+DEFAULT_TURN_COST = 1.0
 
 _REGISTRY: dict[str, SearchPlanner] = {
     p.name: p
@@ -64,6 +80,17 @@ _REGISTRY: dict[str, SearchPlanner] = {
             "eq. (6) literally: f = g + alpha*theta*h' (closed nodes reopened)",
         ),
         SearchPlanner(
+            "astar-fewest-turns",
+            TurnSearchConfig(),
+            "A* over (cell, heading): a shortest path with the fewest turns, exactly",
+        ),
+        SearchPlanner(
+            "astar-turn-cost",
+            TurnSearchConfig(turn_cost=DEFAULT_TURN_COST),
+            "A* over (cell, heading): least length + turn_cost x turns (turn_cost metres, "
+            "default 1)",
+        ),
+        SearchPlanner(
             "dijkstra",
             SearchConfig(Heuristic.ZERO, TieBreak.NONE),
             "Dijkstra: zero heuristic",
@@ -78,7 +105,7 @@ def planner_names() -> list[str]:
 
 
 def make_planner(name: str, **overrides: Any) -> SearchPlanner:
-    """Build a registered planner, optionally overriding fields of its :class:`SearchConfig`."""
+    """Build a registered planner, optionally overriding fields of its configuration."""
     try:
         base = _REGISTRY[name]
     except KeyError:
@@ -86,7 +113,7 @@ def make_planner(name: str, **overrides: Any) -> SearchPlanner:
         raise UnknownPlannerError(f"unknown planner {name!r} (known: {known})") from None
     if not overrides:
         return base
-    fields = {f.name for f in dataclasses.fields(SearchConfig)}
+    fields = {f.name for f in dataclasses.fields(base.config)}
     bad = sorted(set(overrides) - fields)
     if bad:
         raise UnknownPlannerError(f"planner {name!r} has no parameter {bad[0]!r}")

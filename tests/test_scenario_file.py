@@ -103,7 +103,7 @@ def test_every_schema_problem_is_reported_at_once_with_line_and_path(tmp_path):
         "F:15 episode.control_rate: 500 Hz is faster than the physics step 0.01 s",
         "F:16 planner.global: unknown value 'astar-best' (did you mean 'astar-paper'?); "
         "expected one of astar-manhattan, astar-euclidean, astar-octile, astar-improved, "
-        "astar-cross-track, astar-paper, dijkstra",
+        "astar-cross-track, astar-paper, astar-fewest-turns, astar-turn-cost, dijkstra",
     ]
 
 
