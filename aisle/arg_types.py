@@ -15,6 +15,7 @@ from pathlib import Path
 
 from worlds.errors import AisleError
 from worlds.limits import MAX_EPISODE_S, MAX_GRID_CELLS, MAX_SEED, MIN_EPISODE_S
+from worlds.yaml_lines import YamlSyntaxError, parse_yaml
 
 
 def xy_cells(text: str) -> tuple[int, int]:
@@ -57,6 +58,19 @@ class InRange:
     def _show(self, bound: float) -> str:
         """A bound as the error message gives it: whole numbers in full."""
         return str(int(bound)) if self.whole else f"{bound:g}"
+
+
+def param_assignment(text: str) -> tuple[str, object]:
+    """``NAME=VALUE``: a planner parameter, the value read as YAML (``0.5``, ``true``)."""
+    name, sep, raw = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, e.g. turn_cost=0.5, got {text!r}")
+    try:
+        value = parse_yaml(raw).value
+    except YamlSyntaxError:
+        raise argparse.ArgumentTypeError(f"{name}: the value {raw!r} is not valid YAML") from None
+    return name, value
 
 
 #: The episode seed of `aisle run` and `aisle local`.

@@ -28,6 +28,8 @@ class SearchPlanner:
     name: str
     config: SearchConfig | TurnSearchConfig
     summary: str
+    #: Fields of ``config`` that make this variant what it is, so no override may change them.
+    fixed: frozenset[str] = frozenset()
 
     def plan(self, grid: OccupancyGrid, start: Cell, goal: Cell) -> PlanResult:
         """Plan on ``grid`` from ``start`` to ``goal`` (cells ``(ix, iy)``)."""
@@ -81,14 +83,16 @@ _REGISTRY: dict[str, SearchPlanner] = {
         ),
         SearchPlanner(
             "astar-fewest-turns",
-            TurnSearchConfig(),
+            TurnSearchConfig(weighted=False),
             "A* over (cell, heading): a shortest path with the fewest turns, exactly",
+            frozenset({"weighted", "turn_cost"}),
         ),
         SearchPlanner(
             "astar-turn-cost",
-            TurnSearchConfig(turn_cost=DEFAULT_TURN_COST),
+            TurnSearchConfig(weighted=True, turn_cost=DEFAULT_TURN_COST),
             "A* over (cell, heading): least length + turn_cost x turns (turn_cost metres, "
             "default 1)",
+            frozenset({"weighted"}),
         ),
         SearchPlanner(
             "dijkstra",
@@ -104,6 +108,13 @@ def planner_names() -> list[str]:
     return list(_REGISTRY)
 
 
+def planner_params(name: str) -> tuple[str, ...]:
+    """The parameters ``make_planner(name, ...)`` accepts: its configuration's fields but the
+    ones that make the variant."""
+    base = make_planner(name)
+    return tuple(f.name for f in dataclasses.fields(base.config) if f.name not in base.fixed)
+
+
 def make_planner(name: str, **overrides: Any) -> SearchPlanner:
     """Build a registered planner, optionally overriding fields of its configuration."""
     try:
@@ -113,8 +124,7 @@ def make_planner(name: str, **overrides: Any) -> SearchPlanner:
         raise UnknownPlannerError(f"unknown planner {name!r} (known: {known})") from None
     if not overrides:
         return base
-    fields = {f.name for f in dataclasses.fields(base.config)}
-    bad = sorted(set(overrides) - fields)
+    bad = sorted(set(overrides) - set(planner_params(name)))
     if bad:
         raise UnknownPlannerError(f"planner {name!r} has no parameter {bad[0]!r}")
     try:

@@ -25,19 +25,21 @@ from worlds.grid import Cell, OccupancyGrid
 class TurnSearchConfig:
     """The parameters of the (cell, heading) search.
 
-    ``turn_cost`` None orders paths by length, then turns (the fewest turns among all shortest
-    paths); a number (metres per turn) minimises ``length + turn_cost * turns``, for robots
-    that slow down to turn. ``max_expansions`` of 0 means no budget; it counts states.
+    Unless ``weighted``, paths are ordered by length, then turns: the fewest turns among all
+    shortest paths. ``weighted`` minimises ``length + turn_cost * turns`` (``turn_cost`` in
+    metres per turn), for robots that slow down to turn. ``max_expansions`` of 0 means no
+    budget; it counts (cell, heading) states.
     """
 
-    turn_cost: float | None = None
+    weighted: bool = False
+    turn_cost: float = 1.0
     connectivity: int = 8
     max_expansions: int = 0
 
     def __post_init__(self) -> None:
         """Reject a configuration the kernel cannot run, naming the field."""
         cost = self.turn_cost
-        if cost is not None and (
+        if (
             isinstance(cost, bool)
             or not isinstance(cost, numbers.Real)
             or not math.isfinite(cost)
@@ -73,7 +75,7 @@ def _run_kernel(
             goal[0],
             goal[1],
             weight,
-            config.turn_cost is not None,
+            bool(config.weighted),
             config.connectivity == 8,
             int(config.max_expansions),
             capacity,
@@ -105,7 +107,7 @@ def turn_search(
     warm_up()
     occ = grid.occupied.view(np.uint8)
     # The kernel works in cells: a turn costs turn_cost / resolution cell lengths.
-    weight = 0.0 if config.turn_cost is None else float(config.turn_cost) / grid.resolution
+    weight = float(config.turn_cost) / grid.resolution
     t0 = time.perf_counter()
     padded = (grid.width + 2) * (grid.height + 2)
     nodes, straight, diagonal, _, expansions, expanded, code = _run_kernel(

@@ -174,3 +174,40 @@ def test_console_script_runs_in_a_real_process(tmp_path):
     )
     assert ok.returncode == 0, ok.stderr
     assert json.loads(ok.stdout)[0]["status"] == "ok"
+
+
+def test_param_reaches_the_planners_that_have_it(capsys):
+    code, out, _ = plan_shipped(
+        capsys,
+        "--planner",
+        "astar-fewest-turns",
+        "--planner",
+        "astar-turn-cost",
+        "--param",
+        "turn_cost=3",
+        "--json",
+    )
+    assert code == 0
+    fewest, weighted = json.loads(out)
+    assert weighted["turns"] < fewest["turns"]
+    assert weighted["length_m"] > fewest["length_m"]
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (
+            ("--planner", "astar-turn-cost", "--param", "turn_cost=-1"),
+            "planner 'astar-turn-cost': turn_cost must be a number of metres >= 0, got -1",
+        ),
+        (
+            ("--planner", "astar-improved", "--param", "turn_cost=1"),
+            "--param turn_cost: none of the chosen planners has it (astar-improved)",
+        ),
+        (("--param", "turn_cost"), "expected NAME=VALUE, e.g. turn_cost=0.5, got 'turn_cost'"),
+    ],
+)
+def test_a_bad_param_is_one_line_and_exit_2(capsys, flags, message):
+    code, out, err = plan_shipped(capsys, *flags)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and message in err

@@ -336,14 +336,30 @@ def test_the_safety_layer_is_a_scenario_key_too(tmp_path):
     assert main(["validate", str(bad)]) == 2
 
 
-def test_a_planner_parameter_out_of_its_range_is_one_line_before_the_run(tmp_path, capsys):
-    scenario = tmp_path / "alpha.yaml"
+@pytest.mark.parametrize(
+    ("planner", "message"),
+    [
+        (
+            "{global: astar-paper, global_params: {alpha: 5}}",
+            "planner 'astar-paper': alpha must lie in [0, 1], got 5",
+        ),
+        (
+            "{global: astar-turn-cost, global_params: {turn_cost: -0.5}}",
+            "planner 'astar-turn-cost': turn_cost must be a number of metres >= 0, got -0.5",
+        ),
+        (
+            "{global: astar-fewest-turns, global_params: {turn_cost: 1}}",
+            "planner 'astar-fewest-turns' has no parameter 'turn_cost'",
+        ),
+    ],
+)
+def test_a_planner_parameter_out_of_its_range_is_one_line_before_the_run(
+    tmp_path, capsys, planner, message
+):
+    scenario = tmp_path / "bad-param.yaml"
     scenario.write_text(
-        HEAD_ON.replace(
-            "episode: {max_time: 10}",
-            "episode: {max_time: 10}\nplanner: {global: astar-paper, global_params: {alpha: 5}}",
-        )
+        HEAD_ON.replace("episode: {max_time: 10}", f"episode: {{max_time: 10}}\nplanner: {planner}")
     )
     assert main(["run", str(scenario), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["aisle: error: planner 'astar-paper': alpha must lie in [0, 1], got 5"]
+    assert err == [f"aisle: error: {message}"]

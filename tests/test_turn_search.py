@@ -281,7 +281,8 @@ def test_kernel_asks_for_a_larger_heap_and_the_wrapper_retries():
     occ.setflags(write=False)
     *_, status = turn_search_kernel(occ, 0, 0, 29, 17, 0.0, False, True, 0, 4)
     assert status == 3
-    r = turn_search(OccupancyGrid(occ.astype(bool)), (0, 0), (29, 17), TurnSearchConfig())
+    grid = OccupancyGrid(occ.astype(bool))
+    r = turn_search(grid, (0, 0), (29, 17), TurnSearchConfig(weighted=False))
     assert r.ok and count_turns(r.path) == 1
 
 
@@ -298,7 +299,11 @@ def test_exact_length_comparison():
 
 
 def test_registry_parameters_and_their_errors():
-    assert make_planner("astar-fewest-turns").config.turn_cost is None
+    assert not make_planner("astar-fewest-turns").config.weighted
+    with pytest.raises(UnknownPlannerError, match="'astar-fewest-turns' has no parameter 'turn_"):
+        make_planner("astar-fewest-turns", turn_cost=1.0)
+    with pytest.raises(UnknownPlannerError, match="no parameter 'weighted'"):
+        make_planner("astar-turn-cost", weighted=False)
     assert make_planner("astar-turn-cost").config.turn_cost == 1.0
     assert make_planner("astar-turn-cost", turn_cost=0.25).config.turn_cost == 0.25
     for bad in (-1.0, math.inf, math.nan, "fast", True):

@@ -8,11 +8,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from aisle.arg_types import InRange, check_writable, writing, xy_cells
+from aisle.arg_types import InRange, check_writable, param_assignment, writing, xy_cells
 from aisle.reports.plan_report import PathFigures, PlanReport, report
 from analysis.text_table import render_table
 from planners.grid_search import warm_up
-from planners.registry import make_planner, planner_names
+from planners.registry import SearchPlanner, make_planner, planner_names, planner_params
 from worlds.errors import AisleError
 from worlds.grid import OccupancyGrid
 from worlds.limits import MAX_MAP_RESOLUTION_M, MAX_ROBOT_RADIUS_M, MIN_RESOLUTION_M
@@ -47,6 +47,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="append",
         metavar="NAME",
         help="planner to run (repeat for several; default: all). See `aisle planners`.",
+    )
+    p.add_argument(
+        "--param",
+        type=param_assignment,
+        action="append",
+        metavar="NAME=VALUE",
+        help="a planner parameter, e.g. --param turn_cost=0.5 for astar-turn-cost, given to "
+        "each chosen planner that has it; VALUE is YAML; repeatable",
     )
     p.add_argument("--smooth", action="store_true", help="also report line-of-sight shortcuts")
     p.add_argument(
@@ -121,10 +129,26 @@ def _table(reports: list[PlanReport], smooth: bool) -> str:
     return render_table(head, rows, left=2)
 
 
+def _planners(names: list[str], params: dict[str, object]) -> list[SearchPlanner]:
+    """Each named planner with the ``--param`` values it has; a parameter none has is an
+    error naming it."""
+    planners = [make_planner(name) for name in names]
+    taken = {name: planner_params(name) for name in names}
+    for key in params:
+        if not any(key in keys for keys in taken.values()):
+            raise AisleError(
+                f"--param {key}: none of the chosen planners has it ({', '.join(names)})"
+            )
+    return [
+        make_planner(p.name, **{k: v for k, v in params.items() if k in taken[p.name]})
+        for p in planners
+    ]
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan with each requested planner; 0 when all found a path, 1 otherwise."""
     names = args.planner or planner_names()
-    planners = [make_planner(name) for name in names]
+    planners = _planners(names, dict(args.param or ()))
     grid = load_map(args.map, args.resolution)
     if args.plot is not None:
         check_writable(args.plot, "--plot")

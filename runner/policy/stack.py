@@ -196,6 +196,8 @@ class PlannerStack:
         smoothing.warm_up()
         safety.warm_up()
         pilot_tick.warm_up()
+        for name in {c.global_planner for c in self.choices.values()}:
+            make_planner(name).warm_up()
         seen = {(c.local_planner, p.spec.name): p for c, p in
                 zip(self.choices.values(), self.pilots.values(), strict=True)}  # fmt: skip
         for (name, _), pilot in seen.items():
