@@ -1,4 +1,5 @@
-"""Grid A* benchmark: ``astar-improved`` side by side with pyastar2d and a plain Python A*.
+"""Grid A* benchmark: ``astar-improved`` side by side with pyastar2d and a plain Python A*,
+and the (cell, heading) planners beside ``astar-improved`` (solve time ratios, turn totals).
 
 Run as ``python bench/astar.py [--repeats N] [--sizes 30,256,1024] [--json PATH]``. It measures
 and prints (median solve time, expansions, expansions/s, path cost, ratio to pyastar2d), checks
@@ -26,6 +27,14 @@ from typing import Any
 import numpy as np
 import pyastar2d
 from timing import environment, gc_paused, progress, save_json
+from turn_planners import (
+    TurnRow,
+    TurnTotals,
+    render_rows,
+    render_totals,
+    time_turn_planners,
+    turn_totals,
+)
 
 from planners.grid_search import warm_up
 from planners.registry import make_planner
@@ -141,6 +150,8 @@ class Report:
     checks: list[OptimalityCheck] = field(default_factory=list)
     compile: CompileCost | None = None
     memory: MemoryCost | None = None
+    turn_rows: list[TurnRow] = field(default_factory=list)
+    turn_totals: list[TurnTotals] = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------- problems
@@ -412,6 +423,8 @@ def bench_case(case: Case, repeats: int, slow_repeats: int, report: Report) -> N
         f"{case.name}: ours {rows[0].median_ms:.3f} ms, pyastar2d {rows[1].median_ms:.3f} ms, "
         f"plain {rows[2].median_ms:.1f} ms"
     )
+    progress(f"{case.name}: turn planners beside {OURS}, {repeats} interleaved runs")
+    report.turn_rows.extend(time_turn_planners(case.name, grid, case.start, case.goal, repeats))
 
 
 # --------------------------------------------------------------------------- subprocesses
@@ -572,6 +585,9 @@ def render(report: Report) -> str:
             f"  {c.grid:<16} ours {c.ours:.9f}  plain {c.plain_python:.9f}"
             f"  |diff| {c.abs_diff:.2e}  {verdict} (tol {COST_TOL:g})"
         )
+    lines += ["", "The (cell, heading) planners on the same problems (vs improved: median ratio):"]
+    lines += render_rows(report.turn_rows)
+    lines += ["", *render_totals(report.turn_totals)]
     lines += ["", "pyastar2d paths:"]
     for p in report.pyastar2d:
         lines.append(
@@ -657,6 +673,8 @@ def main(argv: list[str] | None = None) -> int:
     cases = build_cases(args.sizes)
     for case in cases:
         bench_case(case, args.repeats, args.slow_repeats, report)
+    progress("turn totals over seeded map families")
+    report.turn_totals = turn_totals()
     if not args.no_subprocess:
         with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
             report.compile = measure_compile(cache)
