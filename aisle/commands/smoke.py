@@ -9,7 +9,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from aisle.arg_types import InRange, check_writable
+from aisle.arg_types import InRange, check_writable, seed_number
+from runner.env.backends import BACKENDS
 from runner.smoke.criteria import load_criteria
 from runner.smoke.engine import run_smoke
 from runner.smoke.junit import write_junit
@@ -56,6 +57,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="one sim-time limit for every scenario instead of the per-scenario defaults",
     )
     p.add_argument(
+        "--seed",
+        type=seed_number,
+        default=None,
+        metavar="N",
+        help="one seed for every scenario instead of each scenario's own",
+    )
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="pybullet",
+        help="pybullet: the full simulation (default); planar: a plane with a geometric "
+        "lidar and the kinematic drive, as `aisle run --backend`",
+    )
+    p.add_argument(
         "--out",
         type=Path,
         metavar="DIR",
@@ -87,7 +102,7 @@ def _print_verdict(v: Verdict) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the smoke cases; 0 when all pass, 1 when any fails or errors, 130 when stopped."""
-    cases = smoke_cases(list(args.scenarios), args.max_time)
+    cases = smoke_cases(list(args.scenarios), args.max_time, seed=args.seed, backend=args.backend)
     criteria = {}
     if args.criteria is not None:
         criteria = load_criteria(args.criteria, {*shipped_names(), *(c.name for c in cases)})

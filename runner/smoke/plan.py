@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from runner.env.backends import BackendName
 from runner.scenarios import shipped_scenarios
 from runner.sweep.episodes import SweepEpisode
 from runner.sweep.spec import EpisodeSettings, scenario_file
@@ -66,9 +67,16 @@ def shipped_names() -> list[str]:
     return [p.stem for p in shipped_scenarios()]
 
 
-def smoke_cases(names: list[str], max_time: float | None, log: str = "fleet") -> list[SmokeCase]:
+def smoke_cases(
+    names: list[str],
+    max_time: float | None,
+    log: str = "fleet",
+    seed: int | None = None,
+    backend: BackendName = "pybullet",
+) -> list[SmokeCase]:
     """One case per scenario named (shipped names or paths; none: every shipped one), each
-    with ``max_time`` or its default limit; a name with no file is a SmokeInputError."""
+    with ``max_time`` or its default limit, ``seed`` or its own, on ``backend``; a name with
+    no file is a SmokeInputError."""
     cases: list[SmokeCase] = []
     taken: set[str] = set()
     for name in names or shipped_names():
@@ -79,11 +87,12 @@ def smoke_cases(names: list[str], max_time: float | None, log: str = "fleet") ->
             _, doc = read_document(file)
         except ScenarioError as exc:
             raise SmokeInputError(str(exc).splitlines()[0]) from None
-        lifelong, own, seed = _scenario_facts(doc.value)
+        lifelong, own, own_seed = _scenario_facts(doc.value)
         limit = max_time if max_time is not None else default_limit(lifelong, own)
         case_name = _unique(file.stem, taken)
-        settings = EpisodeSettings(max_time=limit, log=log)  # type: ignore[arg-type]
-        episode = SweepEpisode(case_name, case_name, file, (), seed, settings)
+        settings = EpisodeSettings(max_time=limit, log=log, backend=backend)  # type: ignore[arg-type]
+        episode_seed = own_seed if seed is None else seed
+        episode = SweepEpisode(case_name, case_name, file, (), episode_seed, settings)
         cases.append(SmokeCase(case_name, lifelong, own, episode))
     return cases
 

@@ -1,6 +1,7 @@
-"""Running a sweep: its episodes on the worker pool, each row to the journal as it ends, the
-results files from the journal at the end (also after a Ctrl-C); ``resume`` skips what is
-done already."""
+"""Running a sweep: its episodes on an executor (the worker pool or Ray), each row to the
+journal as it ends (written here, by the driver, whichever runs the episodes), the results
+files from the journal at the end (also after a Ctrl-C); ``resume`` skips what is done
+already."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from runner.log.errors import LogError
 from runner.log.reader import open_log
 from runner.stop import StopOnInterrupt
 from runner.sweep.episodes import SweepEpisode, sweep_episodes
+from runner.sweep.executor import Executor
 from runner.sweep.journal import JOURNAL_NAME, Journal, read_rows
 from runner.sweep.pool import WorkerPool
 from runner.sweep.results import write_results
@@ -31,13 +33,18 @@ class SweepDirError(AisleError):
 
 @dataclass(frozen=True)
 class SweepProgress:
-    """Where a running sweep is: episodes done (of this run's total), errors, time spent."""
+    """Where a running sweep is: episodes done (of this run's total), errors, time spent,
+    and the row that just ended (None for the report at the start)."""
 
     done: int
     total: int
     errors: int
     elapsed_s: float
-    row: Row
+    row: Row | None
+    #: Episodes skipped as done by an earlier run (--resume).
+    skipped: int = 0
+    #: Episodes at a time.
+    workers: int = 1
 
     @property
     def remaining_s(self) -> float | None:
@@ -93,11 +100,12 @@ def is_done(row: Row | None, log: Path) -> bool:
 def run_sweep(
     spec: SweepSpec,
     out_dir: Path,
-    workers: int | None = None,
+    executor: Executor | None = None,
     resume: bool = False,
     progress: Callable[[SweepProgress], None] | None = None,
 ) -> SweepResult:
-    """Run the sweep into ``out_dir``: logs/, rows.jsonl, results.csv and results.parquet."""
+    """Run the sweep into ``out_dir``: logs/, rows.jsonl, results.csv and results.parquet;
+    the episodes run on ``executor`` (default: a worker pool as large as the machine)."""
     journal_path = out_dir / JOURNAL_NAME
     previous = read_rows(journal_path)
     if previous and not resume:
@@ -107,9 +115,20 @@ def run_sweep(
         )
     episodes = sweep_episodes(spec)
     todo = [e for e in episodes if not is_done(previous.get(e.id), e.log_path(out_dir))]
+    chosen = executor if executor is not None else WorkerPool(default_workers(), out_dir)
     start = time.perf_counter()
     counts = {"done": 0, "errors": 0}
+    skipped = len(episodes) - len(todo)
     out_dir.mkdir(parents=True, exist_ok=True)
+
+    def report(row: Row | None) -> None:
+        """Tell ``progress`` where the sweep is."""
+        if progress is not None:
+            elapsed = time.perf_counter() - start
+            done, errors = counts["done"], counts["errors"]
+            workers = chosen.workers
+            progress(SweepProgress(done, len(todo), errors, elapsed, row, skipped, workers))
+
     with StopOnInterrupt() as stop, Journal(journal_path) as journal:
 
         def on_row(row: Row) -> None:
@@ -117,17 +136,16 @@ def run_sweep(
             journal.append(row)
             counts["done"] += 1
             counts["errors"] += row.get("status") == STATUS_ERROR
-            if progress is not None:
-                elapsed = time.perf_counter() - start
-                progress(SweepProgress(counts["done"], len(todo), counts["errors"], elapsed, row))
+            report(row)
 
+        report(None)
         try:
-            finished = WorkerPool(workers or default_workers(), out_dir).run(todo, on_row, stop)
+            finished = chosen.run(todo, on_row, stop)
         except KeyboardInterrupt:
             finished = False
     rows = _ordered(episodes, read_rows(journal_path))
     write_results(rows, spec.grid_keys, out_dir)
-    return SweepResult(tuple(rows), counts["done"], len(episodes) - len(todo), not finished)
+    return SweepResult(tuple(rows), counts["done"], skipped, not finished)
 
 
 def _ordered(episodes: list[SweepEpisode], rows: dict[str, Row]) -> list[Row]:

@@ -13,6 +13,7 @@ import json
 import os
 import signal
 import sys
+import tempfile
 import time
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -50,6 +51,16 @@ def run_one(episode: SweepEpisode, out_dir: Path) -> Row:
     except Exception as exc:
         return error_row(episode, f"{type(exc).__name__}: {exc}", _since(start), None)
     return ok_row(episode, result, _since(start), log.relative_to(out_dir))
+
+
+def run_detached(episode: SweepEpisode) -> tuple[Row, bytes | None]:
+    """Run one episode in a scratch folder and return its row and its log's bytes, for a
+    worker that may not share a disk with the sweep (a Ray node): the driver writes both."""
+    with tempfile.TemporaryDirectory(prefix="aisle-sweep-") as scratch:
+        row = run_one(episode, Path(scratch))
+        log = Path(scratch) / str(row["log"]) if row.get("log") else None
+        data = log.read_bytes() if log is not None and log.is_file() else None
+    return row, data
 
 
 def _since(start: float) -> float:
