@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.grid_search import empty_result
-from planners.turn_search_kernel import SQRT2, turn_search_kernel
+from planners.turn_costs import SQRT2
+from planners.turn_search_kernel import turn_search_kernel
 from planners.types import PlanResult, PlanStatus
 from worlds.grid import Cell, OccupancyGrid
 

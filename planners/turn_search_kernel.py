@@ -5,7 +5,7 @@ none at the start). A path's cost is the triple (straight moves, diagonal moves,
 integers, where a turn is a move in another direction than the one before (the first move
 turns nothing), the same vertices :func:`planners.metrics.count_turns` counts on the cells.
 
-Two orders on costs, one search:
+Two orders on costs, one search (:func:`planners.turn_costs.order`):
 
 - lexicographic: length first, then turns. Lengths ``a + b*sqrt(2)`` are compared exactly
   from the integers (:func:`length_cmp`), so "shortest" never depends on rounding;
@@ -17,84 +17,35 @@ Two orders on costs, one search:
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
-SQRT2 = math.sqrt(2.0)
-#: Headings are the eight moves 0..7; this one is the start's, which has none.
-NO_HEADING = 8
-HEADINGS = 9
-#: Weighted keys within this fraction of their size count as equal. Each key is computed
-#: afresh from integers, so its rounding error is a few ulp (about 1e-16 of it).
-KEY_TIE = 1e-12
+from planners.turn_costs import (
+    HEADINGS,
+    NO_HEADING,
+    cost_key,
+    heuristic,
+    length_cmp,
+    order,
+)
+
+__all__ = ["length_cmp", "turn_search_kernel"]
+
+#: A state's byte: 1 + its parent's heading (HEADINGS + 1 at the start) in the low bits,
+#: 0 while unreached, and this bit once closed.
+CLOSED = 16
+#: A cell's byte: some state of it was reached (its dominance bound is set), or expanded.
+REACHED = 1
+EXPANDED = 2
 
 
 @numba.njit(cache=True, inline="always")
-def length_cmp(a1: int, b1: int, a2: int, b2: int) -> int:
-    """Sign of ``(a1 + b1*sqrt2) - (a2 + b2*sqrt2)``, exactly.
-
-    With ``da = a1 - a2`` and ``db = b1 - b2`` of opposite signs the sign is that of
-    ``da`` when ``da**2 > 2 * db**2``; the two are never equal, as sqrt(2) is irrational, and
-    the squares of counts below 2**31 fit an int64.
-    """
-    da = np.int64(a1) - np.int64(a2)
-    db = np.int64(b1) - np.int64(b2)
-    if da == 0 and db == 0:
-        return 0
-    if db == 0 or (da != 0 and (da > 0) == (db > 0)):
-        return 1 if da > 0 else -1
-    if da == 0:
-        return 1 if db > 0 else -1
-    sign_a = 1 if da > 0 else -1
-    return sign_a if da * da > 2 * db * db else -sign_a
-
-
-@numba.njit(cache=True, inline="always")
-def cost_before(
-    a1: int, b1: int, t1: int, a2: int, b2: int, t2: int, w: float, weighted: bool
-) -> int:
-    """-1, 0 or 1 as cost 1 comes before, ties with or comes after cost 2 in the search's order."""
-    if weighted:
-        k1 = a1 + b1 * SQRT2 + w * t1
-        k2 = a2 + b2 * SQRT2 + w * t2
-        tol = KEY_TIE * (1.0 + abs(k1))
-        if k1 < k2 - tol:
-            return -1
-        if k1 > k2 + tol:
-            return 1
-    c = length_cmp(a1, b1, a2, b2)
-    if c != 0:
-        return c
-    if t1 == t2:
-        return 0
-    return 1 if t1 > t2 else -1
-
-
-@numba.njit(cache=True, inline="always")
-def turns_bound(x: int, y: int, hd: int, gx: int, gy: int, n_moves: int) -> int:
-    """A lower bound on the turns left from (x, y) entered with heading ``hd``: 0 when the goal
-    lies straight ahead (anywhere on one of the move rays, without a heading), else 1.
-
-    Admissible in both orders (any path to a goal off the ray turns), and consistent: a
-    straight move keeps the ray, and a turning move pays the 1 it can remove.
-    """
-    dx = gx - x
-    dy = gy - y
-    if dx == 0 and dy == 0:
-        return 0
-    if hd == NO_HEADING:
-        if dx == 0 or dy == 0:
-            return 0
-        return 0 if n_moves == 8 and abs(dx) == abs(dy) else 1
-    mx = (1, -1, 0, 0, 1, 1, -1, -1)[hd]
-    my = (0, 0, 1, -1, 1, -1, 1, -1)[hd]
-    if mx == 0:
-        return 0 if dx == 0 and dy * my > 0 else 1
-    if my == 0:
-        return 0 if dy == 0 and dx * mx > 0 else 1
-    return 0 if dx * mx > 0 and dx * mx == dy * my else 1
+def entry_before(
+    k1: float, a1: int, b1: int, t1: int, h1: float, k2: float, a2: int, b2: int, t2: int, h2: float
+) -> bool:
+    """Queue order: f in the search's order, then smaller h (the deeper entry)."""
+    c = order(k1, a1, b1, t1, k2, a2, b2, t2)
+    return c < 0 or (c == 0 and h1 < h2)
 
 
 @numba.njit(cache=True)
@@ -113,16 +64,21 @@ def turn_search_kernel(
     """Run the search; return (path node ids goal->start, straight moves, diagonal moves,
     turns, expansions, visited cells, status).
 
-    A* on a binary heap with lazy deletion. The heuristic is the octile distance as
-    (straight, diagonal) counts, ``(max - min, min)``, and :func:`turns_bound`; both are
-    consistent, so a state is closed once. Heap order: f in the search's order, then smaller
-    h (the deeper entry). One function for the same reason as the grid search kernel: the
-    heap is six arrays that every expansion reads and writes.
+    A* on a binary heap with lazy deletion. The heuristic (:func:`heuristic`) is the exact
+    cost on the grid without obstacles, consistent, so a state is closed once. Successors
+    whose f equals the f being expanded go on a LIFO, expanded before the heap is touched
+    again (the deepest tie first). One function for the same reason as the grid search
+    kernel: the open lists are arrays that every expansion reads and writes.
+
+    Dominance: a path into a cell can continue like any other path into it, paying at most
+    one turn more on its first move. So a state whose cost is no better than the least cost
+    reached at its cell plus one turn is neither pushed nor expanded; in the lexicographic
+    order that leaves only the cell's shortest arrivals with its fewest turns.
 
     The grid is padded with a blocked border. Per state only the parent's heading is kept (the
-    parent's cell is one step back along the state's own heading), 0 meaning unseen, so the
-    cost arrays can stay uninitialised. The heap has a fixed ``capacity``; status 3 asks for a
-    retry with more. Otherwise status is 0 found, 1 no path, 2 budget exhausted.
+    parent's cell is one step back along the state's own heading), so the cost arrays can stay
+    uninitialised. The open lists have a fixed ``capacity``; status 3 asks for a retry with
+    more. Otherwise status is 0 found, 1 no path, 2 budget exhausted.
     """
     height, width = occ.shape
     stride = width + 2
@@ -133,79 +89,108 @@ def turn_search_kernel(
         for x in range(width):
             blocked[row + x] = occ[y, x]
     n_states = n * HEADINGS
-    closed = np.zeros(n_states, np.uint8)
-    # 1 + the parent's heading; 0 not reached yet; HEADINGS + 1 the start.
-    prev = np.zeros(n_states, np.uint8)
-    ga = np.empty(n_states, np.int32)
-    gb = np.empty(n_states, np.int32)
-    gt = np.empty(n_states, np.int32)
+    info = np.zeros(n_states, np.uint8)
+    g = np.empty(3 * n_states, np.int32)
+    cell = np.zeros(n, np.uint8)
+    best = np.empty(3 * n, np.int32)
     ddx = np.array([1, -1, 0, 0, 1, 1, -1, -1])
     ddy = np.array([0, 0, 1, -1, 1, -1, 1, -1])
     offs = ddy * stride + ddx
     side_a = np.array([0, 0, 0, 0, 1, 1, -1, -1])
     side_b = np.array([0, 0, 0, 0, stride, -stride, stride, -stride])
     n_moves = 8 if diagonal else 4
+    wk = w if weighted else 0.0
 
-    hfa = np.empty(capacity, np.int64)
-    hfb = np.empty(capacity, np.int64)
-    hft = np.empty(capacity, np.int64)
+    hk = np.empty(capacity, np.float64)
     hh = np.empty(capacity, np.float64)
-    hs = np.empty(capacity, np.int64)
+    hi = np.empty(4 * capacity, np.int32)
+    stack = np.empty(capacity, np.int32)
+    tie_state = np.empty(8, np.int32)
+    tie_key = np.empty(8, np.float64)
 
-    start = ((sy + 1) * stride + sx + 1) * HEADINGS + NO_HEADING
+    start_node = (sy + 1) * stride + sx + 1
+    start = start_node * HEADINGS + NO_HEADING
     goal = (gy + 1) * stride + gx + 1
-    ga[start] = 0
-    gb[start] = 0
-    gt[start] = 0
-    prev[start] = HEADINGS + 1
-    dx0 = abs(sx - gx)
-    dy0 = abs(sy - gy)
-    lo0 = min(dx0, dy0)
-    if diagonal:
-        hfa[0] = max(dx0, dy0) - lo0
-        hfb[0] = lo0
-    else:
-        hfa[0] = dx0 + dy0
-        hfb[0] = 0
-    hft[0] = turns_bound(sx, sy, NO_HEADING, gx, gy, n_moves)
-    hh[0] = 0.0
-    hs[0] = start
-    size = 1
+    g[3 * start] = 0
+    g[3 * start + 1] = 0
+    g[3 * start + 2] = 0
+    info[start] = HEADINGS + 1
+    cell[start_node] = REACHED
+    best[3 * start_node] = 0
+    best[3 * start_node + 1] = 0
+    best[3 * start_node + 2] = 0
+    fa_cur, fb_cur, ft_cur = heuristic(gx - sx, gy - sy, NO_HEADING, wk, diagonal)
+    stack[0] = start
+    top = 1
+    size = 0
     expansions = 0
     status = 1
     found = -1
-    while size > 0:
-        state = hs[0]
-        size -= 1
-        if size > 0:
-            la, lb, lt, lh, ls = hfa[size], hfb[size], hft[size], hh[size], hs[size]
-            i = 0
-            while True:
-                child = 2 * i + 1
-                if child >= size:
-                    break
-                right = child + 1
-                if right < size:
-                    c = cost_before(
-                        hfa[right], hfb[right], hft[right],
-                        hfa[child], hfb[child], hft[child], w, weighted,
-                    )  # fmt: skip
-                    if c < 0 or (c == 0 and hh[right] < hh[child]):
+    while True:
+        if top > 0:
+            top -= 1
+            state = stack[top]
+        else:
+            if size == 0:
+                break
+            state = hi[3]
+            fa_cur = hi[0]
+            fb_cur = hi[1]
+            ft_cur = hi[2]
+            size -= 1
+            if size > 0:
+                lk = hk[size]
+                lh = hh[size]
+                la = hi[4 * size]
+                lb = hi[4 * size + 1]
+                lt = hi[4 * size + 2]
+                ls = hi[4 * size + 3]
+                i = 0
+                while True:
+                    child = 2 * i + 1
+                    if child >= size:
+                        break
+                    right = child + 1
+                    if right < size and entry_before(
+                        hk[right], hi[4 * right], hi[4 * right + 1], hi[4 * right + 2], hh[right],
+                        hk[child], hi[4 * child], hi[4 * child + 1], hi[4 * child + 2], hh[child],
+                    ):  # fmt: skip
                         child = right
-                c = cost_before(hfa[child], hfb[child], hft[child], la, lb, lt, w, weighted)
-                if c > 0 or (c == 0 and hh[child] >= lh):
-                    break
-                hfa[i], hfb[i], hft[i], hh[i], hs[i] = (
-                    hfa[child], hfb[child], hft[child], hh[child], hs[child]
-                )  # fmt: skip
-                i = child
-            hfa[i], hfb[i], hft[i], hh[i], hs[i] = la, lb, lt, lh, ls
-        if closed[state]:
+                    if not entry_before(
+                        hk[child], hi[4 * child], hi[4 * child + 1], hi[4 * child + 2], hh[child],
+                        lk, la, lb, lt, lh,
+                    ):  # fmt: skip
+                        break
+                    hk[i] = hk[child]
+                    hh[i] = hh[child]
+                    hi[4 * i] = hi[4 * child]
+                    hi[4 * i + 1] = hi[4 * child + 1]
+                    hi[4 * i + 2] = hi[4 * child + 2]
+                    hi[4 * i + 3] = hi[4 * child + 3]
+                    i = child
+                hk[i] = lk
+                hh[i] = lh
+                hi[4 * i] = la
+                hi[4 * i + 1] = lb
+                hi[4 * i + 2] = lt
+                hi[4 * i + 3] = ls
+        flags = info[state]
+        if flags & CLOSED:
             continue
-        closed[state] = 1
-        expansions += 1
+        info[state] = flags | CLOSED
         node = state // HEADINGS
         hd = state - node * HEADINGS
+        a0 = g[3 * state]
+        b0 = g[3 * state + 1]
+        t0 = g[3 * state + 2]
+        pa = best[3 * node]
+        pb = best[3 * node + 1]
+        pt = best[3 * node + 2] + 1
+        k0 = cost_key(a0, b0, t0, wk)
+        if order(cost_key(pa, pb, pt, wk), pa, pb, pt, k0, a0, b0, t0) <= 0:
+            continue
+        cell[node] |= EXPANDED
+        expansions += 1
         if node == goal:
             status = 0
             found = state
@@ -213,11 +198,9 @@ def turn_search_kernel(
         if budget > 0 and expansions >= budget:
             status = 2
             break
-        a0 = ga[state]
-        b0 = gb[state]
-        t0 = gt[state]
         x = node % stride - 1
         y = node // stride - 1
+        ties = 0
         for m in range(n_moves):
             nb = node + offs[m]
             if blocked[nb]:
@@ -232,55 +215,89 @@ def turn_search_kernel(
                 ca += 1
             ct = t0 + (1 if hd != NO_HEADING and m != hd else 0)
             ns = nb * HEADINGS + m
-            if closed[ns]:
+            seen = info[ns]
+            if seen & CLOSED:
                 continue
-            if prev[ns] != 0 and (
-                cost_before(ca, cb, ct, ga[ns], gb[ns], gt[ns], w, weighted) >= 0
-            ):
-                continue
-            ga[ns] = ca
-            gb[ns] = cb
-            gt[ns] = ct
-            prev[ns] = hd + 1
-            nx = x + ddx[m]
-            ny = y + ddy[m]
-            ex = abs(nx - gx)
-            ey = abs(ny - gy)
-            lo = min(ex, ey)
-            if diagonal:
-                ha = max(ex, ey) - lo
-                hb = lo
+            kc = cost_key(ca, cb, ct, wk)
+            if seen != 0:
+                oa = g[3 * ns]
+                ob = g[3 * ns + 1]
+                ot = g[3 * ns + 2]
+                if order(kc, ca, cb, ct, cost_key(oa, ob, ot, wk), oa, ob, ot) >= 0:
+                    continue
+            if cell[nb] & REACHED:
+                pa = best[3 * nb]
+                pb = best[3 * nb + 1]
+                pt = best[3 * nb + 2]
+                if order(cost_key(pa, pb, pt + 1, wk), pa, pb, pt + 1, kc, ca, cb, ct) <= 0:
+                    continue
+                if order(kc, ca, cb, ct, cost_key(pa, pb, pt, wk), pa, pb, pt) < 0:
+                    best[3 * nb] = ca
+                    best[3 * nb + 1] = cb
+                    best[3 * nb + 2] = ct
             else:
-                ha = ex + ey
-                hb = 0
+                cell[nb] |= REACHED
+                best[3 * nb] = ca
+                best[3 * nb + 1] = cb
+                best[3 * nb + 2] = ct
+            g[3 * ns] = ca
+            g[3 * ns + 1] = cb
+            g[3 * ns + 2] = ct
+            info[ns] = hd + 1
+            ha, hb, ht = heuristic(gx - x - ddx[m], gy - y - ddy[m], m, wk, diagonal)
             fa = ca + ha
             fb = cb + hb
-            ft = ct + turns_bound(nx, ny, m, gx, gy, n_moves)
-            fh = ha + hb * SQRT2
+            ft = ct + ht
+            fh = cost_key(ha, hb, ht, wk)
+            if fa == fa_cur and fb == fb_cur and ft == ft_cur:
+                # Keep this state's f-ties sorted by descending h: the deepest ends on top.
+                j = ties
+                while j > 0 and tie_key[j - 1] < fh:
+                    tie_key[j] = tie_key[j - 1]
+                    tie_state[j] = tie_state[j - 1]
+                    j -= 1
+                tie_key[j] = fh
+                tie_state[j] = ns
+                ties += 1
+                continue
             if size == capacity:
                 status = 3
                 break
+            fk = cost_key(fa, fb, ft, wk)
             i = size
             while i > 0:
                 up = (i - 1) >> 1
-                c = cost_before(fa, fb, ft, hfa[up], hfb[up], hft[up], w, weighted)
-                if c > 0 or (c == 0 and fh >= hh[up]):
+                if not entry_before(
+                    fk, fa, fb, ft, fh, hk[up], hi[4 * up], hi[4 * up + 1], hi[4 * up + 2], hh[up]
+                ):
                     break
-                hfa[i], hfb[i], hft[i], hh[i], hs[i] = hfa[up], hfb[up], hft[up], hh[up], hs[up]
+                hk[i] = hk[up]
+                hh[i] = hh[up]
+                hi[4 * i] = hi[4 * up]
+                hi[4 * i + 1] = hi[4 * up + 1]
+                hi[4 * i + 2] = hi[4 * up + 2]
+                hi[4 * i + 3] = hi[4 * up + 3]
                 i = up
-            hfa[i], hfb[i], hft[i], hh[i], hs[i] = fa, fb, ft, fh, ns
+            hk[i] = fk
+            hh[i] = fh
+            hi[4 * i] = fa
+            hi[4 * i + 1] = fb
+            hi[4 * i + 2] = ft
+            hi[4 * i + 3] = ns
             size += 1
         if status == 3:
             break
-    visited = np.zeros((height, width), np.bool_)
+        if top + ties > capacity:
+            status = 3
+            break
+        for j in range(ties):
+            stack[top] = tie_state[j]
+            top += 1
+    visited = np.empty((height, width), np.bool_)
     for y in range(height):
         row = (y + 1) * stride + 1
         for x in range(width):
-            base = (row + x) * HEADINGS
-            for k in range(HEADINGS):
-                if closed[base + k]:
-                    visited[y, x] = True
-                    break
+            visited[y, x] = (cell[row + x] & EXPANDED) != 0
     if status != 0:
         return np.empty(0, np.int64), 0, 0, 0, expansions, visited, status
     count = 1
@@ -288,7 +305,7 @@ def turn_search_kernel(
     while state % HEADINGS != NO_HEADING:
         node = state // HEADINGS
         hd = state - node * HEADINGS
-        state = (node - offs[hd]) * HEADINGS + prev[state] - 1
+        state = (node - offs[hd]) * HEADINGS + (info[state] & 15) - 1
         count += 1
     path = np.empty(count, np.int64)
     state = found
@@ -297,5 +314,8 @@ def turn_search_kernel(
         path[i] = (node // stride - 1) * width + (node % stride - 1)
         hd = state - node * HEADINGS
         if hd != NO_HEADING:
-            state = (node - offs[hd]) * HEADINGS + prev[state] - 1
-    return path, int(ga[found]), int(gb[found]), int(gt[found]), expansions, visited, status
+            state = (node - offs[hd]) * HEADINGS + (info[state] & 15) - 1
+    return (
+        path, int(g[3 * found]), int(g[3 * found + 1]), int(g[3 * found + 2]),
+        expansions, visited, status,
+    )  # fmt: skip
