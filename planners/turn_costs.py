@@ -23,9 +23,6 @@ HEADINGS = 9
 #: Keys within this fraction of their size count as equal. Each key is computed afresh from
 #: integers, so its rounding error is a few ulp (about 1e-16 of it).
 KEY_TIE = 1e-12
-#: Move m is the step (MOVE_X[m], MOVE_Y[m]); 0..3 straight, 4..7 diagonal.
-MOVE_X = (1, -1, 0, 0, 1, 1, -1, -1)
-MOVE_Y = (0, 0, 1, -1, 1, -1, 1, -1)
 
 
 @numba.njit(cache=True, inline="always")
@@ -81,49 +78,17 @@ def move_index(sx: int, sy: int) -> int:
 
 
 @numba.njit(cache=True, inline="always")
-def one_turn_counts(dx: int, dy: int, hd: int) -> tuple[int, int]:
-    """(straight, diagonal) counts of the shortest free path to offset (dx, dy) that keeps
-    heading ``hd`` for k >= 0 moves and then turns once for good; (-1, -1) if there is none.
-
-    Solves ``k*u + j*m = (dx, dy)`` for each other move m by Cramer's rule.
-    """
-    ux = MOVE_X[hd]
-    uy = MOVE_Y[hd]
-    best_a = -1
-    best_b = -1
-    for m in range(8):
-        if m == hd:
-            continue
-        mx = MOVE_X[m]
-        my = MOVE_Y[m]
-        det = ux * my - uy * mx
-        if det == 0:
-            continue
-        k_num = dx * my - dy * mx
-        j_num = ux * dy - uy * dx
-        if k_num % det != 0 or j_num % det != 0:
-            continue
-        k = k_num // det
-        j = j_num // det
-        if k < 0 or j < 1:
-            continue
-        a = (k if hd < 4 else 0) + (j if m < 4 else 0)
-        b = (0 if hd < 4 else k) + (0 if m < 4 else j)
-        if best_a < 0 or length_cmp(a, b, best_a, best_b) < 0:
-            best_a = a
-            best_b = b
-    return best_a, best_b
-
-
-@numba.njit(cache=True, inline="always")
 def heuristic(dx: int, dy: int, hd: int, w: float, diagonal: bool) -> tuple[int, int, int]:
-    """The cost of the best path on a grid without obstacles from a state of heading ``hd``
-    to the goal at offset (dx, dy): an exact cost-to-go of a relaxation, so consistent.
+    """A lower bound on the cost from a state of heading ``hd`` to the goal at offset
+    (dx, dy), as the (straight, diagonal, turns) of a path on the grid without obstacles.
 
-    The shortest free paths use only the straight and the diagonal move toward the goal:
-    they turn 0 times when the goal lies on the heading's ray, else once if the heading is
-    one of those moves (or none), else twice. Only a path turning fewer times can be better,
-    and then only in the weighted order (w > 0): a 1-turn path beside the 2-turn ones.
+    Shortest free paths use only the straight and the diagonal move toward the goal (on the
+    4-grid, the two straight ones): they turn 0 times when the goal lies on the heading's
+    ray, else once if the heading is one of those moves (or none), else twice; any other
+    path is longer. Lexicographically that is the exact cost-to-go without obstacles, so
+    consistent. Weighted (w > 0) on the 8-grid a longer path may turn once where shortest
+    ones turn twice, so there the bound is one turn, as it was; on the 4-grid no 1-turn path
+    reaches a goal that needs two.
     """
     ex = abs(dx)
     ey = abs(dy)
@@ -146,9 +111,4 @@ def heuristic(dx: int, dy: int, hd: int, w: float, diagonal: bool) -> tuple[int,
     straight = move_index(sx, 0) if ex > ey else move_index(0, sy)
     if hd in (NO_HEADING, straight, move_index(sx, sy)):
         return ha, lo, 1
-    if w > 0.0:
-        a1, b1 = one_turn_counts(dx, dy, hd)
-        two = cost_key(ha, lo, 2, w)
-        if a1 >= 0 and order(cost_key(a1, b1, 1, w), a1, b1, 1, two, ha, lo, 2) < 0:
-            return a1, b1, 1
-    return ha, lo, 2
+    return ha, lo, 1 if w > 0.0 else 2

@@ -37,6 +37,12 @@ CLOSED = 16
 #: A cell's byte: some state of it was reached (its dominance bound is set), or expanded.
 REACHED = 1
 EXPANDED = 2
+#: A reduced step cost ``f(child) - f(parent)`` has counts within +-CLASS_MID of 0 (a step
+#: changes the octile counts by at most 2 and the turn bound by at most 2, plus the step
+#: itself), so CLASS_SIDE**3 slots index every class and MAX_CLASSES bounds their number.
+CLASS_MID = 4
+CLASS_SIDE = 2 * CLASS_MID + 1
+MAX_CLASSES = CLASS_SIDE**3
 
 
 @numba.njit(cache=True, inline="always")
@@ -64,11 +70,14 @@ def turn_search_kernel(
     """Run the search; return (path node ids goal->start, straight moves, diagonal moves,
     turns, expansions, visited cells, status).
 
-    A* on a binary heap with lazy deletion. The heuristic (:func:`heuristic`) is the exact
-    cost on the grid without obstacles, consistent, so a state is closed once. Successors
-    whose f equals the f being expanded go on a LIFO, expanded before the heap is touched
-    again (the deepest tie first). One function for the same reason as the grid search
-    kernel: the open lists are arrays that every expansion reads and writes.
+    A* with lazy deletion. The heuristic (:func:`heuristic`) is consistent, so a state is
+    closed once, and the f of expanded states never decreases. The open list is one FIFO
+    per reduced step cost ``f(child) - f(parent)``, an integer triple that takes a dozen or
+    two values: each FIFO receives f in order, so the least of their heads (then smaller h,
+    the deeper) is the minimum, exactly and without a heap. Successors whose f equals the f
+    being expanded go on a LIFO, expanded before the FIFOs are touched again (the deepest
+    tie first). One function for the same reason as the grid search kernel: the open lists
+    are arrays that every expansion reads and writes.
 
     Dominance: a path into a cell can continue like any other path into it, paying at most
     one turn more on its first move. So a state whose cost is no better than the least cost
@@ -101,9 +110,18 @@ def turn_search_kernel(
     n_moves = 8 if diagonal else 4
     wk = w if weighted else 0.0
 
-    hk = np.empty(capacity, np.float64)
-    hh = np.empty(capacity, np.float64)
-    hi = np.empty(4 * capacity, np.int32)
+    # The FIFOs, linked through one pool of entries (f counts, state, next) in push order.
+    pool_k = np.empty(capacity, np.float64)
+    pool_h = np.empty(capacity, np.float64)
+    pool_i = np.empty(5 * capacity, np.int32)
+    class_of = np.full(CLASS_SIDE**3, -1, np.int32)
+    q_head = np.empty(MAX_CLASSES, np.int32)
+    q_tail = np.empty(MAX_CLASSES, np.int32)
+    q_k = np.empty(MAX_CLASSES, np.float64)
+    q_h = np.empty(MAX_CLASSES, np.float64)
+    q_f = np.empty(3 * MAX_CLASSES, np.int32)
+    classes = 0
+    used = 0
     stack = np.empty(capacity, np.int32)
     tie_state = np.empty(8, np.int32)
     tie_key = np.empty(8, np.float64)
@@ -122,7 +140,6 @@ def turn_search_kernel(
     fa_cur, fb_cur, ft_cur = heuristic(gx - sx, gy - sy, NO_HEADING, wk, diagonal)
     stack[0] = start
     top = 1
-    size = 0
     expansions = 0
     status = 1
     found = -1
@@ -131,49 +148,31 @@ def turn_search_kernel(
             top -= 1
             state = stack[top]
         else:
-            if size == 0:
+            j = -1
+            for c in range(classes):
+                if q_head[c] >= 0 and (
+                    j < 0
+                    or entry_before(
+                        q_k[c], q_f[3 * c], q_f[3 * c + 1], q_f[3 * c + 2], q_h[c],
+                        q_k[j], q_f[3 * j], q_f[3 * j + 1], q_f[3 * j + 2], q_h[j],
+                    )
+                ):  # fmt: skip
+                    j = c
+            if j < 0:
                 break
-            state = hi[3]
-            fa_cur = hi[0]
-            fb_cur = hi[1]
-            ft_cur = hi[2]
-            size -= 1
-            if size > 0:
-                lk = hk[size]
-                lh = hh[size]
-                la = hi[4 * size]
-                lb = hi[4 * size + 1]
-                lt = hi[4 * size + 2]
-                ls = hi[4 * size + 3]
-                i = 0
-                while True:
-                    child = 2 * i + 1
-                    if child >= size:
-                        break
-                    right = child + 1
-                    if right < size and entry_before(
-                        hk[right], hi[4 * right], hi[4 * right + 1], hi[4 * right + 2], hh[right],
-                        hk[child], hi[4 * child], hi[4 * child + 1], hi[4 * child + 2], hh[child],
-                    ):  # fmt: skip
-                        child = right
-                    if not entry_before(
-                        hk[child], hi[4 * child], hi[4 * child + 1], hi[4 * child + 2], hh[child],
-                        lk, la, lb, lt, lh,
-                    ):  # fmt: skip
-                        break
-                    hk[i] = hk[child]
-                    hh[i] = hh[child]
-                    hi[4 * i] = hi[4 * child]
-                    hi[4 * i + 1] = hi[4 * child + 1]
-                    hi[4 * i + 2] = hi[4 * child + 2]
-                    hi[4 * i + 3] = hi[4 * child + 3]
-                    i = child
-                hk[i] = lk
-                hh[i] = lh
-                hi[4 * i] = la
-                hi[4 * i + 1] = lb
-                hi[4 * i + 2] = lt
-                hi[4 * i + 3] = ls
+            e = q_head[j]
+            state = pool_i[5 * e + 3]
+            fa_cur = q_f[3 * j]
+            fb_cur = q_f[3 * j + 1]
+            ft_cur = q_f[3 * j + 2]
+            e = pool_i[5 * e + 4]
+            q_head[j] = e
+            if e >= 0:
+                q_k[j] = pool_k[e]
+                q_h[j] = pool_h[e]
+                q_f[3 * j] = pool_i[5 * e]
+                q_f[3 * j + 1] = pool_i[5 * e + 1]
+                q_f[3 * j + 2] = pool_i[5 * e + 2]
         flags = info[state]
         if flags & CLOSED:
             continue
@@ -260,31 +259,36 @@ def turn_search_kernel(
                 tie_state[j] = ns
                 ties += 1
                 continue
-            if size == capacity:
+            key = ((fa - fa_cur + CLASS_MID) * CLASS_SIDE + fb - fb_cur + CLASS_MID) * CLASS_SIDE
+            key += ft - ft_cur + CLASS_MID
+            j = class_of[key]
+            if j < 0:
+                j = classes
+                class_of[key] = j
+                q_head[j] = -1
+                classes += 1
+            if used == capacity:
                 status = 3
                 break
             fk = cost_key(fa, fb, ft, wk)
-            i = size
-            while i > 0:
-                up = (i - 1) >> 1
-                if not entry_before(
-                    fk, fa, fb, ft, fh, hk[up], hi[4 * up], hi[4 * up + 1], hi[4 * up + 2], hh[up]
-                ):
-                    break
-                hk[i] = hk[up]
-                hh[i] = hh[up]
-                hi[4 * i] = hi[4 * up]
-                hi[4 * i + 1] = hi[4 * up + 1]
-                hi[4 * i + 2] = hi[4 * up + 2]
-                hi[4 * i + 3] = hi[4 * up + 3]
-                i = up
-            hk[i] = fk
-            hh[i] = fh
-            hi[4 * i] = fa
-            hi[4 * i + 1] = fb
-            hi[4 * i + 2] = ft
-            hi[4 * i + 3] = ns
-            size += 1
+            pool_k[used] = fk
+            pool_h[used] = fh
+            pool_i[5 * used] = fa
+            pool_i[5 * used + 1] = fb
+            pool_i[5 * used + 2] = ft
+            pool_i[5 * used + 3] = ns
+            pool_i[5 * used + 4] = -1
+            if q_head[j] < 0:
+                q_head[j] = used
+                q_k[j] = fk
+                q_h[j] = fh
+                q_f[3 * j] = fa
+                q_f[3 * j + 1] = fb
+                q_f[3 * j + 2] = ft
+            else:
+                pool_i[5 * q_tail[j] + 4] = used
+            q_tail[j] = used
+            used += 1
         if status == 3:
             break
         if top + ties > capacity:
