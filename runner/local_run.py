@@ -173,3 +173,31 @@ def sample_pairs(
         yaw = float(rng.uniform(-math.pi, math.pi))
         pairs.append((Pose2D(float(sa[0]), float(sa[1]), yaw), (float(sb[0]), float(sb[1]))))
     return pairs
+
+
+@dataclass(frozen=True)
+class LocalTrial:
+    """One start/goal pair of a local-planner comparison and the seed its runs draw from
+    (every planner driving the pair starts from the same generator)."""
+
+    start: Pose2D
+    goal: tuple[float, float]
+    seed: np.random.SeedSequence
+
+    def rng(self) -> np.random.Generator:
+        """A fresh generator for one run of the pair."""
+        return np.random.default_rng(self.seed)
+
+
+def local_trials(world: World, radius: float, runs: int | None, seed: int) -> list[LocalTrial]:
+    """The pairs `aisle local` drives: the first robot's start and first goal (``runs``
+    None), or ``runs`` random pairs from :func:`sample_pairs`; ``seed`` splits into one
+    stream for the pairs and one seed per pair for the runs."""
+    pair_seq, run_seq = np.random.SeedSequence(seed).spawn(2)
+    if runs is None:
+        robot = world.scenario.robots[0]
+        pairs = [(robot.start, world.scenario.task_points(robot)[0])]
+    else:
+        pairs = sample_pairs(world, radius, runs, np.random.default_rng(pair_seq))
+    seeds = run_seq.spawn(len(pairs))
+    return [LocalTrial(start, goal, s) for (start, goal), s in zip(pairs, seeds, strict=True)]

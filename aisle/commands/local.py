@@ -13,23 +13,17 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from aisle.arg_types import InRange, check_writable, episode_seconds, seed_number, writing
 from aisle.reports.local_report import Summary, summarise, table
 from planners.local_registry import local_planner_names, warm_up_local_planner
 from planners.registry import make_planner
 from robots.kinematics import UnicycleLimits
 from robots.spec import RobotSpec, get_spec
-from runner.local_run import LocalRun, drive, sample_pairs
+from runner.local_run import LocalRun, LocalTrial, drive, local_trials
 from runner.scenarios import load, resolve
 from worlds.errors import AisleError
 from worlds.limits import MAX_EPISODE_S, MAX_LOCAL_RUNS, MAX_SEED, MIN_EPISODE_S
-from worlds.scenario import Pose2D
 from worlds.world import World
-
-#: A run's start pose and goal point.
-Pair = tuple[Pose2D, tuple[float, float]]
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -89,15 +83,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _pairs(
-    args: argparse.Namespace, world: World, spec: RobotSpec, seed: np.random.SeedSequence
-) -> list[Pair]:
+def _trials(args: argparse.Namespace, world: World, spec: RobotSpec, seed: int) -> list[LocalTrial]:
     """The scenario's first robot's start and first goal, or ``--runs`` seeded random pairs."""
-    if not args.runs:
-        robot = world.scenario.robots[0]
-        return [(robot.start, world.scenario.task_points(robot)[0])]
     try:
-        return sample_pairs(world, spec.radius, args.runs, np.random.default_rng(seed))
+        return local_trials(world, spec.radius, args.runs or None, seed)
     except ValueError as exc:
         raise AisleError(f"{args.scenario}: {exc}") from None
 
@@ -107,25 +96,22 @@ def _drive_all(
     world: World,
     spec: RobotSpec,
     names: list[str],
-    pairs: list[Pair],
-    seed: np.random.SeedSequence,
+    trials: list[LocalTrial],
 ) -> dict[str, list[LocalRun]]:
-    """Every planner over every pair, each run with its own generator; progress on stderr."""
-    run_seeds = seed.spawn(len(pairs))
-    show = sys.stderr.isatty() or len(pairs) > 1
+    """Every planner over every pair, each run with its pair's generator; progress on stderr."""
+    show = sys.stderr.isatty() or len(trials) > 1
     results: dict[str, list[LocalRun]] = {}
     for name in names:
         runs = []
-        for k, (start, goal) in enumerate(pairs):
-            rng = np.random.default_rng(run_seeds[k])
+        for k, trial in enumerate(trials):
             run_k = drive(
-                world, spec, name, start, goal, rng,
+                world, spec, name, trial.start, trial.goal, trial.rng(),
                 max_time=args.max_time, global_planner=args.global_planner,
                 safety=args.safety,
             )  # fmt: skip
             runs.append(run_k)
             if show and (k + 1) % 20 == 0:
-                print(f"[local] {name}: {k + 1}/{len(pairs)} runs", file=sys.stderr)
+                print(f"[local] {name}: {k + 1}/{len(trials)} runs", file=sys.stderr)
         results[name] = runs
     return results
 
@@ -147,18 +133,18 @@ def _print_table(
     args: argparse.Namespace,
     world: World,
     spec: RobotSpec,
-    pairs: list[Pair],
+    trials: list[LocalTrial],
     seed: int,
     rows: list[Summary],
 ) -> None:
     """The line saying what was driven, then the table."""
     robot = world.scenario.robots[0]
     what = (
-        f"{len(pairs)} random start/goal pairs (seed {seed})"
+        f"{len(trials)} random start/goal pairs (seed {seed})"
         if args.runs
         else (
             f"robot {robot.id} from ({robot.start.x:g}, {robot.start.y:g}) to "
-            f"({pairs[0][1][0]:g}, {pairs[0][1][1]:g})"
+            f"({trials[0].goal[0]:g}, {trials[0].goal[1]:g})"
         )
     )
     how = f", following {args.global_planner} paths" if args.global_planner else ""
@@ -179,16 +165,15 @@ def run(args: argparse.Namespace) -> int:
     if args.global_planner is not None:
         make_planner(args.global_planner)
     seed = world.scenario.seed if args.seed is None else args.seed
-    pair_seq, run_seq = np.random.SeedSequence(seed).spawn(2)
-    pairs = _pairs(args, world, spec, pair_seq)
-    results = _drive_all(args, world, spec, names, pairs, run_seq)
+    trials = _trials(args, world, spec, seed)
+    results = _drive_all(args, world, spec, names, trials)
     rows = [summarise(name, runs) for name, runs in results.items()]
     out = _plot(args, world, results) if args.plot is not None else None
     if args.json:
         json.dump([r.as_json() for r in rows], sys.stdout, indent=2)
         print()
     else:
-        _print_table(args, world, spec, pairs, seed, rows)
+        _print_table(args, world, spec, trials, seed, rows)
         if out is not None:
             print(f"plot written to {out}")
     return 0 if all(r.arrivals == r.runs for r in rows) else 1

@@ -1,4 +1,5 @@
-"""A worker process: it takes episodes from its pipe, runs each, and sends back its row.
+"""A worker process: it takes jobs (episodes, unless told otherwise) from its pipe, runs
+each, and sends back its result.
 
 Workers leave the terminal's process group, so a Ctrl-C reaches the sweep alone and the
 sweep passes one SIGINT to each busy worker (whose episode then finishes its log); on Linux
@@ -14,8 +15,10 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
 from multiprocessing.connection import Connection
 from pathlib import Path
+from typing import Any
 
 from runner.episode import EpisodeOptions, run_episode
 from runner.scenarios import load
@@ -70,8 +73,8 @@ def _detach() -> None:
             ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
-def worker_main(conn: Connection, out_dir: Path) -> None:
-    """Serve episodes from ``conn`` until it closes or sends None."""
+def worker_main(conn: Connection, out_dir: Path, run: Callable[[Any, Path], Any] = run_one) -> None:
+    """Serve jobs from ``conn`` with ``run`` until it closes or sends None."""
     _detach()
     while True:
         try:
@@ -81,6 +84,6 @@ def worker_main(conn: Connection, out_dir: Path) -> None:
         if episode is None:
             return
         try:
-            conn.send(run_one(episode, out_dir))
+            conn.send(run(episode, out_dir))
         except (BrokenPipeError, OSError, KeyboardInterrupt):
             return
