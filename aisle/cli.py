@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "planners": "planners",
     "sweep": "sweep",
     "smoke": "smoke",
+    "reproduce": "reproduce",
 }
 
 EXIT_USAGE = 2

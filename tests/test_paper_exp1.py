@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from planners.metrics import count_turns
 from planners.registry import make_planner
+from runner.reproduce.global_runs import turn_totals
 from worlds.layouts import (
     PAPER_EXP1_PAIRS,
     paper_exp1_cell,
-    paper_exp1_cells,
     paper_exp1_grid,
-    random_rectangles_grid,
 )
 
 
@@ -43,20 +40,7 @@ def test_tie_break_expands_fewer_nodes_than_plain_octile():
 
 def test_over_a_family_of_random_stand_ins_improved_is_shorter_and_turns_less():
     """Per pair the turn count can go either way; over many maps the direction is clear."""
-    turns = {"astar-improved": 0, "astar-manhattan": 0}
-    maps = 0
-    for seed in range(40):
-        rng = np.random.default_rng(seed)
-        grid = random_rectangles_grid(30, 30, 28, 5, rng, keep_free=paper_exp1_cells())
-        starts_goals = [(paper_exp1_cell(s), paper_exp1_cell(g)) for s, g in PAPER_EXP1_PAIRS]
-        best = [make_planner("astar-improved").plan(grid, s, g) for s, g in starts_goals]
-        if not all(r.ok for r in best):
-            continue
-        maps += 1
-        greedy = [make_planner("astar-manhattan").plan(grid, s, g) for s, g in starts_goals]
-        for a, b in zip(best, greedy, strict=True):
-            assert a.cost <= b.cost + 1e-9
-        turns["astar-improved"] += sum(count_turns(r.path) for r in best)
-        turns["astar-manhattan"] += sum(count_turns(r.path) for r in greedy)
-    assert maps >= 20
-    assert turns["astar-improved"] < turns["astar-manhattan"]
+    totals = turn_totals(40, ("astar-manhattan", "astar-improved"))
+    assert totals.maps >= 20
+    assert totals.pairs_longer("astar-improved", "astar-manhattan") == 0
+    assert totals.total("astar-improved") < totals.total("astar-manhattan")
