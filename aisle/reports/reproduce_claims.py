@@ -170,9 +170,10 @@ def _trap_claims(s: Summaries) -> list[Claim]:
     if sa and isa:
         its = [sa.annealing_iterations, isa.annealing_iterations]
         shown = " and ".join("-" if v is None else f"{v:.1f}" for v in its)
-        ok = None not in its and isa.arrival_rate == 1.0 and its[1] < its[0]  # type: ignore[operator]
+        # "Far fewer": the paper's figures are 60 against 8; at most half is the test.
+        ok = None not in its and isa.arrival_rate == 1.0 and its[1] <= 0.5 * its[0]  # type: ignore[operator]
         out.append(Claim(
-            "Annealing escapes it, the improved field in far fewer iterations",
+            "Annealing escapes it, the improved field in far fewer iterations (at most half)",
             "Fig. 14c-d: about 60 (APF + SA) and 8 (improved APF + SA)",
             _judged(bool(ok)),
             f"{shown} iterations per escape, arrival {100 * sa.arrival_rate:.0f} and "

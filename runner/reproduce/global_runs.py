@@ -11,7 +11,7 @@ import numpy as np
 
 from planners.grid_search import warm_up
 from planners.metrics import count_turns, path_length, smoothness
-from planners.registry import make_planner, planner_names
+from planners.registry import make_planner
 from planners.types import PlanResult
 from worlds.grid import Cell, OccupancyGrid
 from worlds.layouts import (
@@ -25,8 +25,9 @@ from worlds.layouts import (
 #: The paper's "original A*" (Manhattan on the 8-grid) and its improved A*.
 ORIGINAL = "astar-manhattan"
 IMPROVED = "astar-improved"
-#: Global planners of the turn totals, the paper's two first; names not registered are left out.
-TURN_PLANNERS: tuple[str, ...] = (ORIGINAL, IMPROVED)
+#: Global planners of the turn totals: the paper's two, then the exact fewest-turns search
+#: and the search that prices each turn in metres.
+TURN_PLANNERS: tuple[str, ...] = (ORIGINAL, IMPROVED, "astar-fewest-turns", "astar-turn-cost")
 #: Random stand-ins: 30 x 30 cells, 28 rectangles with sides up to 5 cells.
 RANDOM_SIZE = 30
 RANDOM_RECTANGLES = 28
@@ -67,12 +68,6 @@ class Exp1Pair:
     start: tuple[int, int]
     goal: tuple[int, int]
     plans: dict[str, PlanFigures]
-
-
-def registered(names: Sequence[str]) -> tuple[str, ...]:
-    """The names that are registered global planners, in their order."""
-    known = set(planner_names())
-    return tuple(n for n in names if n in known)
 
 
 def exp1_pairs(planners: Sequence[str] = (ORIGINAL, IMPROVED)) -> list[Exp1Pair]:
@@ -137,7 +132,7 @@ class TurnTotals:
 def turn_totals(seeds: int, planners: Sequence[str] = TURN_PLANNERS) -> TurnTotals:
     """Every planner on the four pairs of the random stand-ins of seeds 0 .. ``seeds`` - 1."""
     warm_up()
-    names = registered(planners)
+    names = tuple(planners)
     made = {name: make_planner(name) for name in names}
     pairs = exp1_cells()
     best = make_planner(IMPROVED)
