@@ -3,8 +3,9 @@
 
 The column layout is the sweep's (docs/sweeps.md): ``id``, ``scenario``, one column per
 grid key, then ``seed`` and the results; so the grid keys are the columns between
-``scenario`` and ``seed``. The file names are those of runner.sweep, which the analysis
-layer does not import (it reaches the episode loop).
+``scenario`` and ``seed``. The journal is read by runner.sweep.journal, which imports
+nothing of the episode loop; the results file's name is checked against runner.sweep's by
+a test (runner.sweep.results reaches the episode loop, which the analysis does not import).
 """
 
 from __future__ import annotations
@@ -17,10 +18,10 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from runner.sweep.journal import JOURNAL_NAME, read_rows
 from worlds.errors import AisleError
 
 RESULTS_NAME = "results.parquet"
-JOURNAL_NAME = "rows.jsonl"
 
 Row = dict[str, Any]
 
@@ -46,21 +47,6 @@ def grid_keys_of(names: list[str]) -> tuple[str, ...]:
     return tuple(names[names.index("scenario") + 1 : names.index("seed")])
 
 
-def _journal_rows(path: Path) -> list[Row]:
-    """The journal's rows, the last of an id winning; torn lines are skipped."""
-    rows: dict[str, Row] = {}
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(row, dict) and isinstance(row.get("id"), str):
-                rows.pop(row["id"], None)
-                rows[row["id"]] = row
-    return list(rows.values())
-
-
 def _sort_key(value: object) -> tuple[int, float, str]:
     """Numbers before text, numbers by value, the rest by their JSON."""
     if isinstance(value, int | float) and not isinstance(value, bool):
@@ -71,7 +57,7 @@ def _sort_key(value: object) -> tuple[int, float, str]:
 def _from_journal(folder: Path, path: Path) -> SweepTable:
     """The journal as a table, in the order of scenario, grid values and seed (the journal
     holds rows in the order episodes ended)."""
-    rows = _journal_rows(path)
+    rows = list(read_rows(path).values())
     keys = grid_keys_of(list(rows[0])) if rows else ()
     order = ("scenario", *keys, "seed")
     rows.sort(key=lambda r: [_sort_key(r.get(k)) for k in order])

@@ -112,6 +112,31 @@ def empty_result(
     )
 
 
+def found_result(
+    grid: OccupancyGrid,
+    name: str,
+    nodes: np.ndarray,
+    cost_cells: float,
+    expansions: int,
+    time_s: float,
+    expanded: np.ndarray | None,
+) -> PlanResult:
+    """A found path from the kernel's flat cell indices, goal first; ``cost_cells`` is its
+    length in cell lengths."""
+    nodes = nodes[::-1]
+    cells = np.stack([nodes % grid.width, nodes // grid.width], axis=1)
+    return PlanResult(
+        planner=name,
+        status=PlanStatus.OK,
+        cells=cells,
+        path=grid.cell_to_world(cells),
+        cost=cost_cells * grid.resolution,
+        expansions=expansions,
+        time_s=time_s,
+        expanded=expanded,
+    )
+
+
 def _run_kernel(
     occ: np.ndarray, start: Cell, goal: Cell, config: SearchConfig, cells: int
 ) -> tuple[np.ndarray, float, int, np.ndarray, int]:
@@ -171,15 +196,4 @@ def grid_search(
     if code != 0:
         status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH
         return empty_result(name, status, int(expansions), elapsed, expanded)
-    nodes = nodes[::-1]
-    cells = np.stack([nodes % grid.width, nodes // grid.width], axis=1)
-    return PlanResult(
-        planner=name,
-        status=PlanStatus.OK,
-        cells=cells,
-        path=grid.cell_to_world(cells),
-        cost=float(cost) * grid.resolution,
-        expansions=int(expansions),
-        time_s=elapsed,
-        expanded=expanded,
-    )
+    return found_result(grid, name, nodes, float(cost), int(expansions), elapsed, expanded)

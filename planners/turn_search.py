@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.grid_search import empty_result
+from planners.grid_search import empty_result, found_result
 from planners.turn_costs import SQRT2
 from planners.turn_search_kernel import turn_search_kernel
 from planners.types import PlanResult, PlanStatus
@@ -118,15 +118,5 @@ def turn_search(
     if code != 0:
         status = PlanStatus.BUDGET if code == 2 else PlanStatus.NO_PATH
         return empty_result(name, status, int(expansions), elapsed, expanded)
-    nodes = nodes[::-1]
-    cells = np.stack([nodes % grid.width, nodes // grid.width], axis=1)
-    return PlanResult(
-        planner=name,
-        status=PlanStatus.OK,
-        cells=cells,
-        path=grid.cell_to_world(cells),
-        cost=(straight + diagonal * SQRT2) * grid.resolution,
-        expansions=int(expansions),
-        time_s=elapsed,
-        expanded=expanded,
-    )
+    length = float(straight + diagonal * SQRT2)
+    return found_result(grid, name, nodes, length, int(expansions), elapsed, expanded)

@@ -7,9 +7,11 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
-from runner.sweep.rows import Row
+#: One episode's row (as :data:`runner.sweep.rows.Row`); this module imports nothing of the
+#: episode loop, so the analysis reads journals through it.
+Row = dict[str, Any]
 
 JOURNAL_NAME = "rows.jsonl"
 
