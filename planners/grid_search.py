@@ -112,6 +112,17 @@ def empty_result(
     )
 
 
+def endpoint_failure(grid: OccupancyGrid, start: Cell, goal: Cell, name: str) -> PlanResult | None:
+    """Why no search can start: an end off the grid or on an obstacle (None: both fine)."""
+    if not (grid.in_bounds(start) and grid.in_bounds(goal)):
+        return empty_result(name, PlanStatus.OUT_OF_BOUNDS)
+    if not grid.is_free(start):
+        return empty_result(name, PlanStatus.START_OCCUPIED)
+    if not grid.is_free(goal):
+        return empty_result(name, PlanStatus.GOAL_OCCUPIED)
+    return None
+
+
 def found_result(
     grid: OccupancyGrid,
     name: str,
@@ -181,12 +192,9 @@ def grid_search(
     """Plan from ``start`` to ``goal`` cells; failures come back as a status, not an error."""
     start = (int(start[0]), int(start[1]))
     goal = (int(goal[0]), int(goal[1]))
-    if not (grid.in_bounds(start) and grid.in_bounds(goal)):
-        return empty_result(name, PlanStatus.OUT_OF_BOUNDS)
-    if not grid.is_free(start):
-        return empty_result(name, PlanStatus.START_OCCUPIED)
-    if not grid.is_free(goal):
-        return empty_result(name, PlanStatus.GOAL_OCCUPIED)
+    refused = endpoint_failure(grid, start, goal, name)
+    if refused is not None:
+        return refused
     warm_up()
     occ = grid.occupied.view(np.uint8)
     t0 = time.perf_counter()

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.grid_search import empty_result, found_result
+from planners.grid_search import empty_result, endpoint_failure, found_result
 from planners.turn_costs import SQRT2
 from planners.turn_search_kernel import turn_search_kernel
 from planners.types import PlanResult, PlanStatus
@@ -99,12 +99,9 @@ def turn_search(
     """
     start = (int(start[0]), int(start[1]))
     goal = (int(goal[0]), int(goal[1]))
-    if not (grid.in_bounds(start) and grid.in_bounds(goal)):
-        return empty_result(name, PlanStatus.OUT_OF_BOUNDS)
-    if not grid.is_free(start):
-        return empty_result(name, PlanStatus.START_OCCUPIED)
-    if not grid.is_free(goal):
-        return empty_result(name, PlanStatus.GOAL_OCCUPIED)
+    refused = endpoint_failure(grid, start, goal, name)
+    if refused is not None:
+        return refused
     warm_up()
     occ = grid.occupied.view(np.uint8)
     # The kernel works in cells: a turn costs turn_cost / resolution cell lengths.
