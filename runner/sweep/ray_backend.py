@@ -115,12 +115,22 @@ class RayExecutor:
         ray = import_ray()
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         if not ray.is_initialized():
-            try:
-                ray.init(**self._init_options())
-            except Exception as exc:
-                where = "start a local Ray" if self.address == LOCAL else f"reach {self.address}"
-                raise RayUnavailableError(f"--ray: cannot {where}: {_first_line(exc)}") from None
+            # A Ctrl-C while Ray starts can be lost inside ray.init; it is kept as a flag
+            # and honoured once Ray is up.
+            with StopOnInterrupt() as stop:
+                try:
+                    ray.init(**self._init_options())
+                except Exception as exc:
+                    where = "start a local Ray"
+                    if self.address != LOCAL:
+                        where = f"reach {self.address}"
+                    message = f"--ray: cannot {where}: {_first_line(exc)}"
+                    raise RayUnavailableError(message) from None
             self._owned = True
+            if stop.requested:
+                ray.shutdown()
+                self._owned = False
+                raise KeyboardInterrupt
         self._ray = ray
         if self.requested is None and self.address != LOCAL:
             self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
