@@ -21,6 +21,7 @@ BASE = {
     "fleet-ideal": ["fleet-ideal", "warehouse_shift"],
     "sweep": ["sweep", "sweep.yaml", "--out", "sweep-out"],
     "smoke": ["smoke", "no_such_scenario"],
+    "reproduce": ["reproduce", "--out", "reproduce-out"],
 }
 BAD = ("1e308", "-1e308", "nan", "inf", "-inf", "1e-308", "-1", "0", "1.5", "ten", "")
 BAD_CELLS = ("1e308,0", "0,nan", "-1,0", "0,inf", "99999999999,0", "1,2,3", "1.5,0")
