@@ -95,6 +95,12 @@ def _clock(seconds: float | None) -> str:
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
+def _bar(done: int, total: int, width: int = 20) -> str:
+    """``[#####...............]``: the share of episodes done."""
+    filled = width * done // total if total else width
+    return "[" + "#" * filled + "." * (width - filled) + "]"
+
+
 class _ProgressLine:
     """Progress on stderr: one line rewritten in place on a terminal, else a line per episode."""
 
@@ -106,8 +112,8 @@ class _ProgressLine:
     def __call__(self, p: SweepProgress) -> None:
         """Show the sweep's progress at its start and after each episode."""
         text = (
-            f"[sweep] {p.done}/{p.total} episodes, {p.errors} errors, elapsed "
-            f"{_clock(p.elapsed_s)}, left ~{_clock(p.remaining_s)}"
+            f"[sweep] {_bar(p.done, p.total)} {p.done}/{p.total} episodes, {p.errors} errors, "
+            f"elapsed {_clock(p.elapsed_s)}, left ~{_clock(p.remaining_s)}"
         )
         if p.row is None:
             before = f", {p.skipped} done before" if p.skipped else ""
