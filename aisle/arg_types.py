@@ -96,3 +96,19 @@ def writing(path: Path, flag: str) -> Iterator[None]:
         yield
     except OSError as exc:
         raise AisleError(f"{flag} {path}: cannot write ({exc.strerror})") from None
+
+
+#: Most worker processes one command may ask for.
+MAX_WORKERS = 256
+
+
+def add_workers_flag(parser: argparse.ArgumentParser, cores: int, note: str = "") -> None:
+    """``--workers N``, 1 to :data:`MAX_WORKERS` (default None: ``cores``, said in the help);
+    ``note`` is added to the help."""
+    parser.add_argument(
+        "--workers",
+        type=InRange(1, MAX_WORKERS, whole=True),
+        default=None,
+        metavar="N",
+        help=f"worker processes (default: the machine's cores, {cores} here{note})",
+    )

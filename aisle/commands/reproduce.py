@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from aisle.arg_types import InRange, writing
+from aisle.arg_types import add_workers_flag, writing
 from aisle.reports.reproduce_claims import claims
 from aisle.reports.reproduce_report import ARRIVAL_FIGURE, EXP1_FIGURE, EXP1_MAP, markdown
 from aisle.reports.reproduce_summary import summaries
@@ -22,8 +22,6 @@ from worlds.mapfiles import to_movingai_text
 #: Where the report goes without --out (logs/ is the project's git-ignored output folder).
 DEFAULT_OUT = Path("logs/reproduce")
 REPORT = "report.md"
-#: Most worker processes one reproduction may ask for.
-MAX_WORKERS = 256
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -45,14 +43,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help=f"small sizes ({QUICK.pairs} pairs per map, against {FULL.pairs}): about a "
         "minute here, where the full run takes about 20",
     )  # fmt: skip
-    p.add_argument(
-        "--workers",
-        type=InRange(1, MAX_WORKERS, whole=True),
-        default=None,
-        metavar="N",
-        help=f"worker processes for the local runs (default: the machine's cores, "
-        f"{default_workers()} here; 1 runs them in this process)",
-    )
+    add_workers_flag(p, default_workers(), "; 1 runs the local runs in this process")
     p.set_defaults(func=run)
 
 

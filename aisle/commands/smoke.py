@@ -9,7 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from aisle.arg_types import InRange, check_writable, seed_number
+from aisle.arg_types import InRange, add_workers_flag, check_writable, seed_number
 from runner.env.backends import BACKENDS
 from runner.smoke.criteria import load_criteria
 from runner.smoke.engine import run_smoke
@@ -21,8 +21,6 @@ from worlds.limits import MAX_EPISODE_S, MIN_EPISODE_S
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
-#: Most worker processes one smoke run may ask for.
-MAX_WORKERS = 256
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -42,13 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="shipped names or paths")
     p.add_argument("--junit", type=Path, metavar="PATH", help="write a JUnit XML report here")
     p.add_argument("--criteria", type=Path, metavar="FILE", help="per-scenario thresholds (YAML)")
-    p.add_argument(
-        "--workers",
-        type=InRange(1, MAX_WORKERS, whole=True),
-        default=None,
-        metavar="N",
-        help=f"worker processes (default: the machine's cores, {default_workers()} here)",
-    )
+    add_workers_flag(p, default_workers())
     p.add_argument(
         "--max-time",
         type=InRange(MIN_EPISODE_S, MAX_EPISODE_S),

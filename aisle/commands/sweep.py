@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-from aisle.arg_types import InRange, check_writable
+from aisle.arg_types import add_workers_flag, check_writable
 from analysis.sweep_report import write_report
 from runner.sweep.engine import SweepProgress, SweepResult, default_workers, run_sweep
 from runner.sweep.executor import Executor
@@ -22,8 +22,6 @@ from worlds.errors import AisleError
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
-#: Most worker processes one sweep may ask for.
-MAX_WORKERS = 256
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -44,13 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("spec", type=Path, nargs="?", help="the sweep file (YAML)")
     p.add_argument("--out", type=Path, metavar="DIR", help="the output folder")
-    p.add_argument(
-        "--workers",
-        type=InRange(1, MAX_WORKERS, whole=True),
-        default=None,
-        metavar="N",
-        help=f"worker processes (default: the machine's cores, {default_workers()} here)",
-    )
+    add_workers_flag(p, default_workers())
     p.add_argument(
         "--resume",
         action="store_true",
