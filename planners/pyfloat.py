@@ -3,15 +3,19 @@ replace Python steps must round as those steps did, or the fleet's decisions dri
 
 CPython's ``math.hypot`` is its own correctly rounded algorithm (not libm's, which numba's
 ``math.hypot`` calls); numpy's dot of two 2-vectors (``a @ b``, ``np.linalg.norm``) goes
-through OpenBLAS, whose kernel here fuses the second product into the first
-(``fma(a1, b1, a0 * b0)``); Python's ``min`` and ``max`` keep the first argument on ties.
+through OpenBLAS, whose kernel for the machine's CPU may fuse one product into the other
+(``fma(a1, b1, a0 * b0)`` on some, two plain products on others), so which it does is
+found once at import (:data:`NUMPY_DOT`); Python's ``min`` and ``max`` keep the first
+argument on ties.
 """
 
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numba
+import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
@@ -85,13 +89,43 @@ def _scaled_norm(x: float, y: float, top: float) -> float:
     return h / scale
 
 
-@numba.njit(cache=True, inline="always")
+#: How numpy rounds a dot of two 2-vectors on this machine: 0 two plain products summed,
+#: 1 ``fma(a1, b1, a0 * b0)``, 2 ``fma(a0, b0, a1 * b1)``.
+_DOT_FORMS = (
+    lambda a0, a1, b0, b1: a0 * b0 + a1 * b1,
+    lambda a0, a1, b0, b1: float(Fraction(a1) * Fraction(b1) + Fraction(a0 * b0)),
+    lambda a0, a1, b0, b1: float(Fraction(a0) * Fraction(b0) + Fraction(a1 * b1)),
+)
+
+
+def _numpy_dot_form() -> int:
+    """The form numpy's 2-vector dot matches on seeded probes (the plain one if none
+    matches them all, which no known kernel does)."""
+    rng = np.random.default_rng(0)
+    probes = rng.uniform(-50.0, 50.0, (256, 4)).tolist()
+    for form in (1, 2, 0):
+        if all(
+            _DOT_FORMS[form](a0, a1, b0, b1) == float(np.array([a0, a1]) @ np.array([b0, b1]))
+            for a0, a1, b0, b1 in probes
+        ):
+            return form
+    return 0
+
+
+NUMPY_DOT = _numpy_dot_form()
+
+
+@numba.njit(inline="always")
 def np_dot2(a0: float, a1: float, b0: float, b1: float) -> float:
-    """numpy's ``(a0, a1) @ (b0, b1)``."""
-    return fma(a1, b1, a0 * b0)
+    """numpy's ``(a0, a1) @ (b0, b1)`` on this machine (see :data:`NUMPY_DOT`)."""
+    if NUMPY_DOT == 1:
+        return fma(a1, b1, a0 * b0)
+    if NUMPY_DOT == 2:
+        return fma(a0, b0, a1 * b1)
+    return a0 * b0 + a1 * b1
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(inline="always")
 def np_norm2(a0: float, a1: float) -> float:
-    """numpy's ``np.linalg.norm((a0, a1))``."""
-    return math.sqrt(fma(a1, a1, a0 * a0))
+    """numpy's ``np.linalg.norm((a0, a1))``: the square root of the dot with itself."""
+    return math.sqrt(np_dot2(a0, a1, a0, a1))
