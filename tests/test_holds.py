@@ -185,3 +185,77 @@ def test_a_robot_pushed_out_of_the_way_keeps_to_its_new_place(corridor) -> None:
     for _ in range(3):
         coord.step(view)
         assert coord.holds.target(1) == row[2]
+
+
+def test_a_robot_at_a_station_off_the_roadmap_holds_the_places_it_reaches_into(
+    open_floor,
+) -> None:
+    rm = open_floor
+    here, beside = _place(rm, 3, 3), _place(rm, 2, 3)
+    # A station 0.4 m from its place toward the next one: a robot standing there is
+    # closer than two radii to that place.
+    station = rm.centres[here] + 0.4 * (rm.centres[beside] - rm.centres[here]) / np.hypot(
+        *(rm.centres[beside] - rm.centres[here])
+    )
+    far = rm.centres[_place(rm, 6, 1)]
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    view = _view([rm.centres[here], rm.centres[beside]], [station, rm.centres[beside]])
+    coord.reset(view)
+    step = coord.step(view)
+    # Robot 1 stands beside: robot 0 waits on its place for it, not at the station.
+    assert step.waiting[0] and step.waits_for[0] == 1
+    end = coord.holds.corridor(0, view.xy[0], None)[-1]
+    assert np.allclose(end, rm.centres[here])
+    # Robot 1 has gone: robot 0 holds the place beside and is cleared onto the station.
+    view = _view([rm.centres[here], far], [station, far])
+    coord.holds.release_all(1)
+    step = coord.step(view)
+    assert coord.holds.holder[beside] == 0 and beside in coord.holds.side[0]
+    assert np.allclose(step.corridors[0][-1], station)
+    # Back on its place after the station, it lets the place beside go.
+    view = _view([rm.centres[here], far], [rm.centres[_place(rm, 3, 4)], far])
+    coord.step(view)
+    assert coord.holds.holder[beside] != 0 and not coord.holds.side[0]
+
+
+def test_a_diagonal_is_taken_only_with_its_corners_held(open_floor) -> None:
+    rm = open_floor
+    start, goal = _place(rm, 2, 2), _place(rm, 5, 5)
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    view = _view([rm.centres[start]], [rm.centres[goal]])
+    coord.reset(view)
+    coord.step(view)
+    target = coord.holds.target(0)
+    assert tuple(rm.cells[target]) == (3, 3), "the free diagonal toward the goal was not taken"
+    corners = {_place(rm, 3, 2), _place(rm, 2, 3)}
+    assert set(coord.holds.side[0]) == corners
+    assert all(coord.holds.holder[c] == 0 for c in corners)
+    # At the far end of the lane the robot is clear of both corners: they are free again.
+    view = _view([rm.centres[target]], [rm.centres[goal]])
+    coord.step(view)
+    assert all(coord.holds.holder[c] == FREE for c in corners)
+
+
+def test_no_diagonal_next_to_another_robot(open_floor) -> None:
+    rm = open_floor
+    start, goal = _place(rm, 2, 2), _place(rm, 5, 5)
+    other = _place(rm, 4, 3)  # one step from the diagonal's far end
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    view = _view([rm.centres[start], rm.centres[other]], [rm.centres[goal], rm.centres[other]])
+    coord.reset(view)
+    coord.step(view)
+    assert tuple(rm.cells[coord.holds.target(0)]) in {(3, 2), (2, 3)}
+    assert not coord.holds.side[0]
+
+
+def test_a_robot_never_steps_into_the_way_of_a_person(open_floor) -> None:
+    rm = open_floor
+    start, goal = _place(rm, 1, 3), _place(rm, 7, 3)
+    # A person stands two places east of the robot, facing it.
+    person = rm.centres[_place(rm, 3, 3)]
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    view = _view([rm.centres[start]], [rm.centres[goal]], [[*person, np.pi, 0.3]])
+    coord.reset(view)
+    coord.step(view)
+    bubble = coord._mover_bubbles(view)
+    assert bubble[coord.holds.target(0)] == 0

@@ -55,9 +55,21 @@ def _run(roadmap, n: int, seed: int, steps: int):
 def test_robots_never_share_a_place_and_move_one_lane_at_a_time(roadmap, seed, n) -> None:
     result, _, _ = _run(roadmap, n, seed, 60)
     assert result.most_on_one_place == 1
-    steps = np.hypot(*np.diff(result.positions, axis=0).transpose(2, 0, 1))
-    spacing = max(np.diff(roadmap.xs).max(), np.diff(roadmap.ys).max())
-    assert steps.max() <= spacing + 1e-9
+    # Each step is along one lane: to a neighbouring place, straight or diagonal.
+    lanes = {(int(a), int(b)) for a, row in enumerate(roadmap.neighbours) for b in row if b >= 0}
+    lanes |= {(int(a), int(b)) for a, row in enumerate(roadmap.diagonals) for b in row if b >= 0}
+    place = {tuple(c): k for k, c in enumerate(roadmap.centres.tolist())}
+    corners = {
+        (int(a), int(roadmap.diagonals[a, d])): [int(c) for c in roadmap.corners[a, d] if c >= 0]
+        for a, d in zip(*np.nonzero(roadmap.diagonals >= 0), strict=True)
+    }
+    for before, after in zip(result.positions[:-1], result.positions[1:], strict=True):
+        at = {place[tuple(p)] for p in before.tolist()} | {place[tuple(q)] for q in after.tolist()}
+        for p, q in zip(before.tolist(), after.tolist(), strict=True):
+            lane = (place[tuple(p)], place[tuple(q)])
+            assert p == q or lane in lanes
+            # Nobody stands beside a diagonal while a robot crosses it.
+            assert not at.intersection(corners.get(lane, []))
     # No two robots ever stand closer than neighbouring places allow.
     for frame in result.positions:
         d = np.hypot(*(frame[:, None] - frame[None]).transpose(2, 0, 1))

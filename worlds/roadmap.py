@@ -18,6 +18,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from worlds.grid import OccupancyGrid
 from worlds.scenario import Station
@@ -33,6 +35,10 @@ SNAP = 0.05
 ON_PLACE = 0.15
 #: The neighbour slots of a place: east, north, west, south.
 DIRECTIONS: tuple[tuple[int, int], ...] = ((1, 0), (0, 1), (-1, 0), (0, -1))
+#: The diagonal slots: north-east, north-west, south-west, south-east. A robot on a
+#: diagonal lane passes closer than two radii to the two places at its corners, so a
+#: coordinator clears it only while it holds those too.
+DIAGONALS: tuple[tuple[int, int], ...] = ((1, 1), (-1, 1), (-1, -1), (1, -1))
 
 
 @dataclass(frozen=True)
@@ -55,7 +61,12 @@ class Roadmap:
     off_roadmap: tuple[str, ...]
     #: The disc radius (m) the roadmap was built for.
     radius: float
+    #: (P, 4) diagonal neighbour place ids along :data:`DIAGONALS`, -1 where there is no
+    #: lane, and (P, 4, 2) the two places at each diagonal's corners (-1: no place there).
+    diagonals: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=np.int64))
+    corners: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 2), dtype=np.int64))
     _cache: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
+    _metres: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def size(self) -> int:
@@ -104,6 +115,36 @@ class Roadmap:
             got.setflags(write=False)
             self._cache[goal] = got
         return got
+
+    def travel(self, goal: int, diagonal: bool = True) -> np.ndarray:
+        """(P,) metres along lanes (with ``diagonal``, the diagonal ones too) from every
+        place to ``goal`` (inf where unreachable), cached per goal: the cost a coordinator
+        ranks moves by."""
+        key = 2 * goal + int(diagonal)
+        got = self._metres.get(key)
+        if got is None:
+            got = np.full(self.size, np.inf)
+            if 0 <= goal < self.size:
+                got = dijkstra(self._lane_graph(diagonal), indices=goal)
+            got.setflags(write=False)
+            self._metres[key] = got
+        return got
+
+    def _lane_graph(self, diagonal: bool) -> csr_matrix:
+        """Every lane as an edge weighted by its length (built once each way)."""
+        got = self._metres.get(-1 - int(diagonal))
+        if got is None:
+            lanes = [self.neighbours]
+            if diagonal and len(self.diagonals) == self.size:
+                lanes.append(self.diagonals)
+            both = np.concatenate(lanes, axis=1)
+            a, k = np.nonzero(both >= 0)
+            b = both[a, k]
+            w = np.hypot(*(self.centres[a] - self.centres[b]).T)
+            graph = csr_matrix((w, (a, b)), shape=(self.size, self.size))
+            self._metres[-1 - int(diagonal)] = graph  # type: ignore[assignment]
+            return graph
+        return got  # type: ignore[return-value]
 
 
 def hop_distances(neighbours: np.ndarray, goal: int) -> np.ndarray:
@@ -187,6 +228,8 @@ def build_roadmap(
     cells = np.stack([ii, jj], axis=1)
     centres = np.stack([xs[ii], ys[jj]], axis=1)
     neighbours = _lanes(inflated, ids, cells, centres)
+    diagonals = _lanes(inflated, ids, cells, centres, DIAGONALS)
+    corners = _corners(ids, cells)
     station_places: dict[str, int] = {}
     off: list[str] = []
     for s in stations:
@@ -197,7 +240,17 @@ def build_roadmap(
         if d.min() > ON_PLACE:
             off.append(s.name)
     return Roadmap(
-        xs, ys, ids, centres, cells, neighbours, station_places, tuple(off), float(radius)
+        xs,
+        ys,
+        ids,
+        centres,
+        cells,
+        neighbours,
+        station_places,
+        tuple(off),
+        float(radius),
+        diagonals,
+        corners,
     )
 
 
@@ -210,14 +263,28 @@ def _free(grid: OccupancyGrid, points: np.ndarray) -> np.ndarray:
     return out
 
 
+def _corners(ids: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """(P, 4, 2) the places beside each diagonal: one step along x, one along y."""
+    ny, nx = ids.shape
+    out = np.full((len(cells), 4, 2), -1, dtype=np.int64)
+    for d, (di, dj) in enumerate(DIAGONALS):
+        for k, (ci, cj) in enumerate(((di, 0), (0, dj))):
+            i2, j2 = cells[:, 0] + ci, cells[:, 1] + cj
+            ok = (i2 >= 0) & (i2 < nx) & (j2 >= 0) & (j2 < ny)
+            out[ok, d, k] = ids[j2[ok], i2[ok]]
+    return out
+
+
 def _lanes(
-    grid: OccupancyGrid, ids: np.ndarray, cells: np.ndarray, centres: np.ndarray
-) -> np.ndarray:
-    """(P, 4) neighbours joined by a lane whose every point is on a free cell."""
+    grid: OccupancyGrid, ids: np.ndarray, cells: np.ndarray, centres: np.ndarray,
+    directions: tuple[tuple[int, int], ...] = DIRECTIONS,
+) -> np.ndarray:  # fmt: skip
+    """(P, 4) neighbours along ``directions`` joined by a lane whose every point is on a
+    free cell."""
     n = len(cells)
     out = np.full((n, 4), -1, dtype=np.int64)
     ny, nx = ids.shape
-    for d, (di, dj) in enumerate(DIRECTIONS):
+    for d, (di, dj) in enumerate(directions):
         i2, j2 = cells[:, 0] + di, cells[:, 1] + dj
         ok = (i2 >= 0) & (i2 < nx) & (j2 >= 0) & (j2 < ny)
         other = np.full(n, -1, dtype=np.int64)

@@ -1,9 +1,11 @@
 """Which roadmap places each robot holds, and the corridor that clears it to drive.
 
 A robot holds the places its body may be on: the one it stands on, the ones it is cleared
-to drive into (the last is its target), and those behind it until it is far enough from
-them that a robot entering one cannot touch it. Nobody else enters a held place, so robots
-driving between held places cannot meet (the execution rule of an action dependency graph:
+to drive into (the last is its target), those behind it until it is far enough from
+them that a robot entering one cannot touch it, and, while it stands at a station off the
+roadmap or while it crosses a diagonal lane, the places beside it that a robot could not
+stand on without touching it. Nobody else enters a held place, so robots driving between
+held places cannot meet (the execution rule of an action dependency graph:
 enter a place only after the robot before you has left it).
 """
 
@@ -33,6 +35,8 @@ class Holds:
     count: int
     holder: np.ndarray = field(init=False)
     held: list[list[int]] = field(init=False)
+    #: Places held beside the robot's lane (round a station off the roadmap).
+    side: list[list[int]] = field(init=False)
     #: Bumped when a robot's held places grow: its corridor has changed.
     revision: np.ndarray = field(init=False)
     #: (N,) how many places each robot holds, and its target (-1: none).
@@ -43,6 +47,7 @@ class Holds:
         """Nobody holds anything yet."""
         self.holder = np.full(self.roadmap.size, FREE, dtype=np.int64)
         self.held = [[] for _ in range(self.count)]
+        self.side = [[] for _ in range(self.count)]
         self.revision = np.zeros(self.count, dtype=np.int64)
         self.counts = np.zeros(self.count, dtype=np.int64)
         self.targets = np.full(self.count, -1, dtype=np.int64)
@@ -63,11 +68,31 @@ class Holds:
         self.counts[robot] += 1
         self.targets[robot] = place
 
+    def grant_side(self, robot: int, place: int) -> None:
+        """Let the robot's body reach into a free place beside its lane; its target stays."""
+        assert self.holder[place] == FREE, "a held place cannot be granted"
+        self.side[robot].append(place)
+        self.holder[place] = robot
+        self.revision[robot] += 1
+
+    def release_side(self, robot: int, xy: np.ndarray, clear: float) -> None:
+        """Free the places beside the robot's lane that it is ``clear`` (m, centre to
+        centre) of."""
+        c, x, y = self._centres, float(xy[0]), float(xy[1])
+        kept = []
+        for p in self.side[robot]:
+            if math.hypot(x - c[p][0], y - c[p][1]) < clear:
+                kept.append(p)
+            else:
+                self.holder[p] = FREE
+        self.side[robot] = kept
+
     def release_all(self, robot: int) -> None:
         """The robot left the floor: every place it held is free."""
-        for p in self.held[robot]:
+        for p in self.held[robot] + self.side[robot]:
             self.holder[p] = FREE
         self.held[robot] = []
+        self.side[robot] = []
         self.counts[robot] = 0
         self.targets[robot] = -1
 

@@ -1,9 +1,10 @@
 """``pibt``: Priority Inheritance with Backtracking on the roadmap, executed with held places.
 
 Okumura et al. (IJCAI 2019, AIJ 2022) decide one step for every robot at once: in priority
-order each robot takes the best free place next to it (nearest its goal on the roadmap, then
-the next place of its improved-A* route, then straight on); a robot on the place it wants
-inherits the priority and must move first, or the first robot tries its next choice.
+order each robot takes the best free place next to it (nearest its goal in metres along
+lanes, then the next place of its improved-A* route, then straight on); a robot on the
+place it wants inherits the priority and must move first, or the first robot tries its next
+choice.
 Priorities grow while a robot has not reached its goal, so every robot gets there on a
 roadmap whose lanes all lie on cycles.
 
@@ -20,6 +21,14 @@ their neighbours change. The wait-for graph (:mod:`planners.coordination.waitfor
 such standoffs, and on warehouse_shift some are still open when an episode ends. Dead ends
 (places beyond a lane on no cycle, where PIBT's guarantee fails) are entered by one robot at
 a time.
+
+Diagonal lanes cut the staircase a rectilinear roadmap makes of open floor, but a robot on
+one passes closer than two radii to the places at its corners: it holds them while it
+crosses, and takes a diagonal only in free flow, where holding them costs nobody a place.
+A robot at a station off every place holds the places its body reaches into in the same
+way. No robot steps into the way of a person or forklift, and those standing where they
+would stop one plan first: a mover walks its route and gives way to robots, so a robot in
+its way that waited for it to pass would wait for good.
 """
 
 from __future__ import annotations
@@ -38,6 +47,10 @@ from worlds.roadmap import Roadmap, dead_ends
 
 #: Sorts after every reachable distance.
 _FAR = 1 << 30
+#: A place near a mover's way (within ``mover_gap``), and one a robot on it would stop
+#: the mover walking on: within this surface gap (m) of its path ahead.
+NEAR_WAY, IN_WAY = 1, 2
+BLOCK_GAP = 0.1
 
 
 @dataclass(frozen=True)
@@ -52,6 +65,12 @@ class PibtParams:
     release_gap: float = 0.05
     #: The global planner that gives each robot its preferred route over places.
     route_planner: str = "astar-improved"
+    #: Robots may also take the diagonal lanes between places, holding the two places
+    #: beside each while they cross; off, they keep to the four straight lanes. A
+    #: diagonal is taken only in free flow: into a free place, with no other robot
+    #: within ``diagonal_quiet`` lattice steps of it.
+    diagonal: bool = True
+    diagonal_quiet: int = 1
     #: Places within this surface gap (m) of a person or forklift, or of where it will be
     #: after walking on ``mover_ahead`` (m), are left to it: robots take them last and
     #: leave them when they can (a mover gives way to robots, so robots clear its way).
@@ -64,6 +83,11 @@ class PibtParams:
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
+        if not (isinstance(self.diagonal_quiet, int) and self.diagonal_quiet >= 0):
+            raise ValueError(
+                f"PibtParams.diagonal_quiet must be a whole number >= 0, got "
+                f"{self.diagonal_quiet!r}"
+            )
 
 
 class EmptyRoadmapError(AisleError):
@@ -88,11 +112,31 @@ class PibtCoordinator:
         self.params = params or PibtParams()
         self.rng = rng
         self.zone = dead_ends(roadmap.neighbours)
-        self._planner = make_planner(self.params.route_planner, connectivity=4)
+        self._planner = make_planner(
+            self.params.route_planner, connectivity=8 if self.params.diagonal else 4
+        )
         self._lattice = roadmap.lattice_grid()
-        self._neighbours: list[list[int]] = roadmap.neighbours.tolist()
-        self._hops: dict[int, list[int]] = {}
+        # A place's lanes: the four straight ones, then the diagonal ones, each with the
+        # places at its corners (none for a straight lane).
+        straight = [[(int(v), ()) for v in row] for row in roadmap.neighbours.tolist()]
+        if self.params.diagonal:
+            for row, diag, corners in zip(
+                straight, roadmap.diagonals.tolist(), roadmap.corners.tolist(), strict=True
+            ):
+                for v, cs in zip(diag, corners, strict=True):
+                    row.append((v, tuple(c for c in cs if c >= 0)))
+        self._neighbours: list[list[int]] = [[v for v, _ in row] for row in straight]
+        self._corners: list[dict[int, tuple[int, ...]]] = [
+            {v: cs for v, cs in row if v >= 0 and cs} for row in straight
+        ]
+        #: Each diagonal lane's surroundings: the places within ``diagonal_quiet``
+        #: lattice steps of it, which must be clear of other robots for it to be taken.
+        self._around: list[dict[int, list[int]]] = [
+            {v: self._surroundings(u, v) for v in row} for u, row in enumerate(self._corners)
+        ]
+        self._hops: dict[int, list[float]] = {}
         self._goal_cache: dict[tuple[float, float], int] = {}
+        self._beside_cache: dict[tuple[float, float, float], list[int]] = {}
 
     # ----------------------------------------------------------------- episode
     def reset(self, view: FleetView) -> None:
@@ -100,7 +144,7 @@ class PibtCoordinator:
         station's place are worked out now, so no tick waits for them."""
         n = view.count
         for place in self.roadmap.station_places.values():
-            self.roadmap.distances(place)
+            self._distances(place)
         self.holds = Holds(self.roadmap, n)
         self.tie = self.rng.random(n)
         self.goal_place = np.full(n, -1, dtype=np.int64)
@@ -114,6 +158,8 @@ class PibtCoordinator:
         self._given = np.full(n, -1, dtype=np.int64)
         self._known = np.zeros(n, dtype=bool)
         self._goals = np.full((n, 2), np.nan)
+        #: The places beside each robot's goal (see :meth:`_beside`).
+        self._beside_of: list[list[int]] = [[] for _ in range(n)]
         self._clear = view.radius + float(view.radius.max(initial=0.0)) + self.params.release_gap
 
     # ----------------------------------------------------------------- one tick
@@ -126,6 +172,8 @@ class PibtCoordinator:
         holds.release_pairs(pairs, view.xy, self._clear)
         for i in np.nonzero(view.on_floor & (holds.counts > 2))[0]:
             holds.release_behind(int(i), view.xy[i], float(self._clear[i]))
+        for i in [k for k, side in enumerate(holds.side) if side]:
+            holds.release_side(i, view.xy[i], float(self._clear[i]))
         self._update_goals(view)
         target = holds.targets.copy()
         ready = self._ready(view, target)
@@ -143,12 +191,15 @@ class PibtCoordinator:
                 self.goal_place[i] = place
                 self.since[i] = view.time
                 self.routes[i] = {}
+            self._beside_of[i] = self._beside(int(i), view)
 
-    def _distances(self, goal: int) -> list[int]:
-        """Lanes from every place to ``goal`` as a plain list (see Roadmap.distances)."""
+    def _distances(self, goal: int) -> list[float]:
+        """Metres along lanes from every place to ``goal`` as a plain list (see
+        Roadmap.travel; inf where unreachable)."""
         got = self._hops.get(goal)
         if got is None:
-            got = self._hops[goal] = self.roadmap.distances(goal).tolist()
+            got = self.roadmap.travel(goal, self.params.diagonal).tolist()
+            self._hops[goal] = got
         return got
 
     def _goal_for(self, xy: np.ndarray) -> int:
@@ -185,9 +236,11 @@ class PibtCoordinator:
         # Plain lists for the candidates' ranking, which reads them place by place.
         self._holder_now = self.holds.holder.tolist()
         self._bubble_now = self._bubble.tolist()
-        in_way = self._bubble[np.maximum(target, 0)] & (target >= 0)
+        in_way = (self._bubble[np.maximum(target, 0)] == IN_WAY) & (target >= 0)
         moving = ready & (((self.goal_place >= 0) & (self.goal_place != target)) | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
+        # Robots in a person's or forklift's way clear it first, pushing others aside.
+        priority = np.where(in_way, priority + 1e12, priority)
         for a in sorted(np.nonzero(moving)[0], key=lambda i: -priority[i]):
             if self._next[a] < 0:
                 self._pibt(int(a))
@@ -196,8 +249,10 @@ class PibtCoordinator:
             self._reserved[target[a]] = a
 
     def _mover_bubbles(self, view: FleetView) -> np.ndarray:
-        """(P,) the places left to people and forklifts this tick."""
-        out = np.zeros(self.roadmap.size, dtype=bool)
+        """(P,) how far each place is in the way of people and forklifts this tick:
+        :data:`IN_WAY` where a robot would stop a mover walking on, :data:`NEAR_WAY` within
+        ``mover_gap`` of one, 0 elsewhere."""
+        out = np.zeros(self.roadmap.size, dtype=np.int64)
         if len(view.movers) == 0 or self.roadmap.size == 0:
             return out
         r = float(view.radius.max(initial=0.0))
@@ -207,6 +262,7 @@ class PibtCoordinator:
             px = x + ahead * np.cos(yaw)
             py = y + ahead * np.sin(yaw)
             reach = r + radius + self.params.mover_gap
+            block = r + radius + BLOCK_GAP
             # Only the places in the box round the mover's walk can be that close.
             i0, i1 = np.searchsorted(rm.xs, [px.min() - reach, px.max() + reach])
             j0, j1 = np.searchsorted(rm.ys, [py.min() - reach, py.max() + reach])
@@ -214,7 +270,8 @@ class PibtCoordinator:
             ids = ids[ids >= 0]
             c = rm.centres[ids]
             d = np.hypot(c[:, None, 0] - px[None], c[:, None, 1] - py[None]).min(axis=1)
-            out[ids[d < reach]] = True
+            out[ids[d < reach]] = np.maximum(out[ids[d < reach]], NEAR_WAY)
+            out[ids[d < block]] = IN_WAY
         return out
 
     def _zone_owners(self) -> dict[int, int]:
@@ -235,6 +292,9 @@ class PibtCoordinator:
             for v in self._candidates(a, u):
                 if self._reserved[v] != FREE or (v != u and self._on_stack[v]):
                     continue
+                corners = self._corners[u].get(v, ())
+                if corners and not self._diagonal_open(a, u, v, corners):
+                    continue
                 h = int(self.holds.holder[v])
                 if v != u and h == a:
                     continue  # a robot keeps to the place it was cleared into
@@ -244,7 +304,12 @@ class PibtCoordinator:
                     continue
                 self._reserved[v] = a
                 self._next[a] = v
+                for c in corners:
+                    self._reserved[c] = a
                 if v != u and h not in (FREE, a) and self._next[h] < 0 and not self._pibt(h):
+                    for c in corners:
+                        if self._reserved[c] == a:
+                            self._reserved[c] = FREE
                     continue
                 self._claim_zone(a, v)
                 return True
@@ -253,6 +318,31 @@ class PibtCoordinator:
             return False
         finally:
             self._on_stack[u] = False
+
+    def _diagonal_open(self, a: int, u: int, v: int, corners: tuple[int, ...]) -> bool:
+        """Robot ``a`` may cut from ``u`` to ``v`` diagonally: the places beside the lane
+        are free, promised to nobody and not being left this tick, and, as the lane is
+        for free flow only, ``v`` is free and no other robot holds a place within
+        ``diagonal_quiet`` lattice steps of the lane (in traffic, the places a diagonal
+        holds are the ones robots pushed aside need)."""
+        holder = self._holder_now
+        if holder[v] != FREE:
+            return False
+        if not all(
+            holder[c] == FREE and self._reserved[c] == FREE and not self._on_stack[c]
+            for c in corners
+        ):
+            return False
+        return all(holder[p] in (FREE, a) for p in self._around[u][v])
+
+    def _surroundings(self, u: int, v: int) -> list[int]:
+        """The places within ``diagonal_quiet`` lattice steps of the lane from u to v."""
+        q = self.params.diagonal_quiet
+        cu, cv = self.roadmap.cells[u], self.roadmap.cells[v]
+        i0, i1 = min(cu[0], cv[0]) - q, max(cu[0], cv[0]) + q + 1
+        j0, j1 = min(cu[1], cv[1]) - q, max(cu[1], cv[1]) + q + 1
+        ids = self.roadmap.ids[max(j0, 0) : j1, max(i0, 0) : i1].ravel()
+        return ids[ids >= 0].tolist()
 
     def _candidates(self, a: int, u: int) -> list[int]:
         """The places ``a`` may take next, best first: nearest its goal, free ones first,
@@ -266,22 +356,23 @@ class PibtCoordinator:
         options = [v for v in nb if v >= 0] + [u]
         holder, bubble = self._holder_now, self._bubble_now
 
-        def hops(v: int) -> int:
+        def hops(v: int) -> float:
             if dist is None:
-                return 0 if v == u else 1
-            return dist[v] if dist[v] >= 0 else _FAR
+                return 0.0 if v == u else 1.0
+            return round(dist[v], 3) if dist[v] < _FAR else _FAR
 
-        def key(v: int) -> tuple[int, int, int, int, int, int]:
+        def key(v: int) -> tuple[int, float, int, int, int, int]:
             d = hops(v)
             taken = int(holder[v] not in (FREE, a))
             way = int(bubble[v])
             return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
 
         keys = {v: key(v) for v in options}
-        ranked = sorted(options, key=keys.__getitem__)
         # What the robot waits for: its best place as if no person were near.
         self._want[a] = min((v for v in options if v != u), key=lambda v: keys[v][1:], default=-1)
-        return ranked
+        # A robot never steps further into a mover's way than it stands.
+        options = [v for v in options if bubble[v] <= bubble[u]]
+        return sorted(options, key=keys.__getitem__)
 
     def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
         """Robot ``a``'s improved-A* route over the roadmap as place -> next place,
@@ -323,20 +414,58 @@ class PibtCoordinator:
         waiting = np.zeros(n, dtype=bool)
         for a in np.nonzero(ready)[0]:
             v, u = int(self._next[a]), int(target[a])
-            if v != u and holds.holder[v] == FREE:
+            corners = self._corners[u].get(v, ()) if v != u else ()
+            if v != u and holds.holder[v] == FREE and all(holds.holder[c] == FREE for c in corners):
                 holds.grant(int(a), v)
+                for c in corners:
+                    holds.grant_side(int(a), c)
                 self.heading[a] = self._neighbours[u].index(v)
                 continue
             at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
-            if at_goal:
+            if at_goal and self._clear_beside(int(a), view):
                 continue
             waiting[a] = True
+            if at_goal:
+                step.waits_for[a] = self._stuck_beside
+                continue
             want = v if v != u else int(self._want[a])
             if want >= 0 and not (v == u and self._bubble[want]):
                 step.waits_for[a] = self._blocker(a, u, want)
         step.waiting = waiting
         step.corridors = self._corridors(view)
         return step
+
+    def _beside(self, a: int, view: FleetView) -> list[int]:
+        """The places, other than its own, that robot ``a`` would touch a robot on while it
+        stands at its goal: none for a goal on a place's centre, the neighbours it reaches
+        into for a station off the roadmap."""
+        g = view.goals[a]
+        if self.goal_place[a] < 0 or not np.all(np.isfinite(g)):
+            return []
+        key = (round(float(g[0]), 3), round(float(g[1]), 3), round(float(self._clear[a]), 3))
+        got = self._beside_cache.get(key)
+        if got is None:
+            c = self.roadmap.centres
+            d = np.hypot(c[:, 0] - g[0], c[:, 1] - g[1])
+            near = np.nonzero(d < self._clear[a])[0]
+            got = self._beside_cache[key] = [int(p) for p in near if p != self.goal_place[a]]
+        return got
+
+    def _clear_beside(self, a: int, view: FleetView) -> bool:
+        """Robot ``a`` on its goal place may drive off it to its goal: it holds every place
+        beside the goal, taking the free ones now; False (it waits, and says for whom)
+        while another robot holds one."""
+        if not self._beside_of[a]:
+            return True
+        holder = self.holds.holder
+        beside = [p for p in self._beside_of[a] if holder[p] != a]
+        taken = [int(holder[p]) for p in beside if holder[p] != FREE]
+        if taken:
+            self._stuck_beside = taken[0]
+            return False
+        for p in beside:
+            self.holds.grant_side(a, p)
+        return True
 
     def _blocker(self, a: int, u: int, want: int) -> int:
         """The robot that keeps ``a`` out of the place it wants: its holder, else the robot
@@ -358,6 +487,7 @@ class PibtCoordinator:
             g = view.goals[i]
             off = t == self.goal_place[i] and np.all(np.isfinite(g))
             off = off and float(np.hypot(*(self.roadmap.centres[t] - g))) > 1e-6
+            off = off and all(self.holds.holder[p] == i for p in self._beside_of[i])
             out[i] = self.holds.corridor(int(i), view.xy[i], g if off else None)
             self._given[i] = rev[i]
         return out
