@@ -76,6 +76,11 @@ def main() -> int:
     ap.add_argument("--time", type=float, default=180.0, help="sim seconds per episode")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("bench/results/fleet_sweep.json"))
+    ap.add_argument(
+        "--reuse", type=Path, default=None,
+        help="an earlier run's JSON: its rows of coordinators not run now are kept (for a "
+        "change that touched one coordinator only); their ideal is the new run's",
+    )  # fmt: skip
     args = ap.parse_args()
     grid = [
         (args.scenario, n, c, s, args.time)
@@ -95,12 +100,31 @@ def main() -> int:
                 f"{row['wall_s']:.0f} s",
                 file=sys.stderr,
             )
+    if args.reuse is not None:
+        rows += reused(json.loads(args.reuse.read_text()), rows, set(args.coordinators))
     rows.sort(key=lambda r: (r["robots"], r["coordination"], r["seed"]))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(rows, indent=1))
     print(table(rows))
     plot(rows, args.out.with_suffix(".png"))
     return 0
+
+
+def reused(old: list[dict], new: list[dict], ran: set[str]) -> list[dict]:
+    """The earlier rows of coordinators not run now, each with the ideal of the new run's
+    episode of the same scenario, size, seed and horizon (the ideal runs PIBT, which may
+    have changed)."""
+    ideal = {(r["scenario"], r["robots"], r["seed"], r["sim_s"]): r["ideal_per_hour"] for r in new}
+    out = []
+    for r in old:
+        if r["coordination"] in ran:
+            continue
+        key = (r["scenario"], r["robots"], r["seed"], r["sim_s"])
+        if key in ideal:
+            r = {**r, "ideal_per_hour": ideal[key]}
+            r["share_of_ideal"] = r["throughput_per_hour"] / r["ideal_per_hour"]
+        out.append(r)
+    return out
 
 
 def table(rows: list[dict]) -> str:
