@@ -75,32 +75,6 @@ def test_diagonal_lanes_are_clear_and_name_their_corner_places(large) -> None:
     assert np.array_equal(rm.diagonals[b, (d + 2) % 4], a)
 
 
-def test_travel_is_the_shortest_way_along_lanes(large) -> None:
-    _, _, rm = large
-    goal = rm.station_places[sorted(rm.station_places)[0]]
-    straight, both = rm.travel(goal, diagonal=False), rm.travel(goal)
-    assert straight[goal] == 0.0 and both[goal] == 0.0
-    assert np.isfinite(straight).all()
-    assert (both <= straight + 1e-9).all() and (both < straight - 1e-9).any()
-    # Bellman: no lane offers a shorter way than the distance says.
-    for lanes, dist in (
-        (rm.neighbours, straight),
-        (np.hstack([rm.neighbours, rm.diagonals]), both),
-    ):
-        a, k = np.nonzero(lanes >= 0)
-        b = lanes[a, k]
-        w = np.hypot(*(rm.centres[a] - rm.centres[b]).T)
-        assert (dist[a] <= w + dist[b] + 1e-9).all()
-    # Every place but the goal has a lane along which the distance is met exactly.
-    a, k = np.nonzero(rm.neighbours >= 0)
-    b = rm.neighbours[a, k]
-    w = np.hypot(*(rm.centres[a] - rm.centres[b]).T)
-    tight = np.zeros(rm.size, dtype=bool)
-    tight[a[np.abs(straight[a] - w - straight[b]) < 1e-9]] = True
-    tight[goal] = True
-    assert tight.all()
-
-
 def test_stations_of_the_warehouse_are_on_places(large) -> None:
     world, _, rm = large
     assert not rm.off_roadmap

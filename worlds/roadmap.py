@@ -18,8 +18,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from worlds.grid import OccupancyGrid
 from worlds.scenario import Station
@@ -66,7 +64,6 @@ class Roadmap:
     diagonals: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=np.int64))
     corners: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 2), dtype=np.int64))
     _cache: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
-    _metres: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def size(self) -> int:
@@ -115,36 +112,6 @@ class Roadmap:
             got.setflags(write=False)
             self._cache[goal] = got
         return got
-
-    def travel(self, goal: int, diagonal: bool = True) -> np.ndarray:
-        """(P,) metres along lanes (with ``diagonal``, the diagonal ones too) from every
-        place to ``goal`` (inf where unreachable), cached per goal: the cost a coordinator
-        ranks moves by."""
-        key = 2 * goal + int(diagonal)
-        got = self._metres.get(key)
-        if got is None:
-            got = np.full(self.size, np.inf)
-            if 0 <= goal < self.size:
-                got = dijkstra(self._lane_graph(diagonal), indices=goal)
-            got.setflags(write=False)
-            self._metres[key] = got
-        return got
-
-    def _lane_graph(self, diagonal: bool) -> csr_matrix:
-        """Every lane as an edge weighted by its length (built once each way)."""
-        got = self._metres.get(-1 - int(diagonal))
-        if got is None:
-            lanes = [self.neighbours]
-            if diagonal and len(self.diagonals) == self.size:
-                lanes.append(self.diagonals)
-            both = np.concatenate(lanes, axis=1)
-            a, k = np.nonzero(both >= 0)
-            b = both[a, k]
-            w = np.hypot(*(self.centres[a] - self.centres[b]).T)
-            graph = csr_matrix((w, (a, b)), shape=(self.size, self.size))
-            self._metres[-1 - int(diagonal)] = graph  # type: ignore[assignment]
-            return graph
-        return got  # type: ignore[return-value]
 
 
 def hop_distances(neighbours: np.ndarray, goal: int) -> np.ndarray:

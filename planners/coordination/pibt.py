@@ -1,8 +1,8 @@
 """``pibt``: Priority Inheritance with Backtracking on the roadmap, executed with held places.
 
 Okumura et al. (IJCAI 2019, AIJ 2022) decide one step for every robot at once: in priority
-order each robot takes the best free place next to it (nearest its goal in metres along
-lanes, then the next place of its improved-A* route, then straight on); a robot on the
+order each robot takes the best free place next to it (nearest its goal in lanes, then the
+next place of its improved-A* route, then straight on); a robot on the
 place it wants inherits the priority and must move first, or the first robot tries its next
 choice.
 Priorities grow while a robot has not reached its goal, so every robot gets there on a
@@ -194,12 +194,16 @@ class PibtCoordinator:
             self._beside_of[i] = self._beside(int(i), view)
 
     def _distances(self, goal: int) -> list[float]:
-        """Metres along lanes from every place to ``goal`` as a plain list (see
-        Roadmap.travel; inf where unreachable)."""
+        """Straight lanes from every place to ``goal`` as a plain list (see
+        Roadmap.distances; inf where unreachable). A diagonal move that closes on the goal
+        along both axes gains two; moves are ranked by whole lanes, not metres, so equally
+        good moves tie and the free one is taken (ranked by metres, a dense fleet pushed
+        robots where a free place was as good: 2040 against 3804 orders an hour on the
+        roadmap alone at 100 robots on warehouse_shift)."""
         got = self._hops.get(goal)
         if got is None:
-            got = self.roadmap.travel(goal, self.params.diagonal).tolist()
-            self._hops[goal] = got
+            d = self.roadmap.distances(goal)
+            got = self._hops[goal] = np.where(d >= 0, d, np.inf).tolist()
         return got
 
     def _goal_for(self, xy: np.ndarray) -> int:
