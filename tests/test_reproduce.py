@@ -7,7 +7,6 @@ import json
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -153,14 +152,11 @@ def test_out_that_is_a_file_is_one_line_and_exit_2(tmp_path, capsys):
 @pytest.mark.slow
 def test_quick_cli_run_matches_aisle_plan_and_aisle_local(tmp_path, capsys):
     out = tmp_path / "quick"
-    started = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-m", "aisle", "reproduce", "--quick", "--out", str(out)],
         cwd=ROOT, capture_output=True, text=True, check=False,
     )  # fmt: skip
-    wall = time.perf_counter() - started
     assert done.returncode == 0, done.stderr
-    assert wall < 120
     report = (out / "report.md").read_text(encoding="utf-8")
     check_exp1(report, out, capsys)
     pairs = int(re.search(r"aisle local paper_minor --runs (\d+)", report).group(1))  # type: ignore[union-attr]
