@@ -82,6 +82,8 @@ def main() -> int:
         "change that touched one coordinator only); their ideal is the new run's",
     )  # fmt: skip
     args = ap.parse_args()
+    if args.reuse is not None and not args.reuse.is_file():
+        ap.error(f"--reuse {args.reuse}: no such file")
     grid = [
         (args.scenario, n, c, s, args.time)
         for n in sorted(args.counts, reverse=True) for c in args.coordinators for s in args.seeds
