@@ -66,6 +66,12 @@ class Sensed:
         labels = cluster_points(points, scan.beam_index, beams, CLUSTER_GAP)
         return cls(points, labels, bool(info["scan_fresh"]))
 
+    def only(self, keep: np.ndarray) -> Sensed:
+        """The points where ``keep`` (K,) is True, with their cluster labels."""
+        if keep.all():
+            return self
+        return Sensed(self.points[keep], self.clusters[keep], self.fresh)
+
     def without(self, discs: np.ndarray, margin: float = ROBOT_POINT_MARGIN) -> Sensed:
         """The points that are not on any of the discs (x, y, r): robots a coordinator
         keeps apart are no obstacles to the local planner (the safety layer still sees
@@ -75,10 +81,7 @@ class Sensed:
         d = np.hypot(
             self.points[:, None, 0] - discs[None, :, 0], self.points[:, None, 1] - discs[None, :, 1]
         )
-        keep = ~(d <= discs[None, :, 2] + margin).any(axis=1)
-        if keep.all():
-            return self
-        return Sensed(self.points[keep], self.clusters[keep], self.fresh)
+        return self.only(~(d <= discs[None, :, 2] + margin).any(axis=1))
 
 
 @dataclass
@@ -193,6 +196,12 @@ class RobotPilot:
         gap = self.tracker.clearance_ahead(self._unmapped(points), BLOCK_LOOKAHEAD)
         return gap < self.spec.radius + BLOCK_CLEARANCE
 
+    def _unmapped_mask(self, sensed: Sensed) -> np.ndarray:
+        """(K,) True for the sensed points the map does not explain."""
+        if len(sensed.points) == 0:
+            return np.zeros(0, dtype=bool)
+        return ~self.world.on_the_map(sensed.points)
+
     def _unmapped(self, points: np.ndarray) -> np.ndarray:
         """The sensed points the map does not explain: only these can block a path planned
         on the map, and only these are stamped into the grid when the robot replans."""
@@ -270,12 +279,21 @@ class RobotPilot:
 
     def _routed_step(self, t: float, pose: Pose2D, velocity: Command, sensed: Sensed) -> Command:
         """Drive along the corridor the coordinator cleared, to its end; a local planner
-        that gives up starts again (the coordinator, not the robot, finds other ways)."""
+        that gives up starts again (the coordinator, not the robot, finds other ways).
+
+        The corridor runs between place centres the roadmap keeps clear of every mapped
+        obstacle, so the potential field is repelled only by what the map does not hold
+        (people, forklifts, things left on the floor). Repelled by shelves and walls too,
+        robots at stations by a wall fell into the field's local minima, and its escape
+        modes drove them off their lanes into places other robots held (150 robots on
+        warehouse_shift: 116 orders in 4 minutes against 147 without)."""
         self.holding = False
         if self.path is None or not self.planning:
             return STOP
         end = (float(self.path[-1][0]), float(self.path[-1][1]))
-        cmd = self._local_step(t, pose, velocity, end, sensed, routed=True)
+        cmd = self._local_step(
+            t, pose, velocity, end, sensed.only(self._unmapped_mask(sensed)), routed=True
+        )
         return cmd
 
     def _compiled_step(
