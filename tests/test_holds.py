@@ -125,10 +125,10 @@ def test_a_robot_off_its_lane_is_steered_back_onto_it(open_floor) -> None:
     assert len(holds.corridor(0, on_line, None)) == 2
 
 
-def _view(xy, goals, movers=None) -> FleetView:
+def _view(xy, goals, movers=None, time: float = 0.0) -> FleetView:
     n = len(xy)
     return FleetView(
-        0.0, np.asarray(xy, dtype=float), np.zeros(n), np.zeros(n), np.full(n, RADIUS),
+        time, np.asarray(xy, dtype=float), np.zeros(n), np.zeros(n), np.full(n, RADIUS),
         np.ones(n), np.ones(n, dtype=bool), np.ones(n, dtype=bool),
         np.asarray(goals, dtype=float), np.ones(n, dtype=bool),
         np.zeros((0, 4)) if movers is None else np.asarray(movers, dtype=float),
@@ -216,6 +216,31 @@ def test_a_robot_at_a_station_off_the_roadmap_holds_the_places_it_reaches_into(
     view = _view([rm.centres[here], far], [rm.centres[_place(rm, 3, 4)], far])
     coord.step(view)
     assert coord.holds.holder[beside] != 0 and not coord.holds.side[0]
+
+
+def test_a_robot_waiting_beside_a_station_for_it_is_pushed_aside(open_floor) -> None:
+    rm = open_floor
+    here, beside = _place(rm, 3, 3), _place(rm, 2, 3)
+    station = rm.centres[here] + 0.4 * (rm.centres[beside] - rm.centres[here]) / np.hypot(
+        *(rm.centres[beside] - rm.centres[here])
+    )
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    xy = [rm.centres[here], rm.centres[beside]]
+    view = _view(xy, [station, rm.centres[beside]])
+    coord.reset(view)
+    coord.step(view)
+    # A second later robot 1, beside, wants the same station: it waits for robot 0's
+    # place, and robot 0, on it and first in line, needs the place robot 1 stands on.
+    for k in range(1, 8):
+        view = _view(xy, [station, station], time=float(k))
+        step = coord.step(view)
+        assert coord.holds.holder[here] == 0, "robot 0 was pushed off the station's place"
+        if 0 in step.corridors and np.allclose(step.corridors[0][-1], station):
+            break
+        xy = [rm.centres[coord.holds.target(i)] for i in range(2)]
+    else:
+        pytest.fail("robot 0 never drove onto its station")
+    assert coord.holds.holder[beside] == 0
 
 
 def test_a_diagonal_is_taken_only_with_its_corners_held(open_floor) -> None:

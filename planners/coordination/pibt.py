@@ -245,9 +245,15 @@ class PibtCoordinator:
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
         # Robots in a person's or forklift's way clear it first, pushing others aside.
         priority = np.where(in_way, priority + 1e12, priority)
-        for a in sorted(np.nonzero(moving)[0], key=lambda i: -priority[i]):
-            if self._next[a] < 0:
+        at_goal = ready & (self.goal_place >= 0) & (self.goal_place == target)
+        beside = at_goal & np.array([bool(b) for b in self._beside_of], dtype=bool)
+        for a in sorted(np.nonzero(moving | beside)[0], key=lambda i: -priority[i]):
+            if self._next[a] >= 0:
+                continue
+            if moving[a]:
                 self._pibt(int(a))
+            else:
+                self._push_beside(int(a))
         for a in np.nonzero(ready & (self._next < 0))[0]:
             self._next[a] = target[a]
             self._reserved[target[a]] = a
@@ -320,6 +326,27 @@ class PibtCoordinator:
             self._next[a] = u
             self._reserved[u] = a
             return False
+        finally:
+            self._on_stack[u] = False
+
+    def _push_beside(self, a: int) -> None:
+        """Robot ``a`` stays on its goal place and pushes the robots off the places beside
+        it that it must hold to drive onto its station, as a robot pushes the one on the
+        place it wants. A robot waiting beside an off-roadmap station for the station's
+        place would otherwise wait for the robot on it, which waits for it to leave."""
+        u = int(self._target[a])
+        self._next[a] = u
+        self._reserved[u] = a
+        holder = self.holds.holder
+        others = [p for p in self._beside_of[a] if holder[p] != a and self._reserved[p] == FREE]
+        for p in others:
+            self._reserved[p] = a
+        self._on_stack[u] = True
+        try:
+            for p in others:
+                h = int(holder[p])
+                if h != FREE and self._next[h] < 0 and self._target[h] == p:
+                    self._pibt(h)
         finally:
             self._on_stack[u] = False
 
