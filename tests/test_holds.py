@@ -94,6 +94,58 @@ def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
             assert np.hypot(*(c - (s + f * (e - s)))) >= CLEAR - 1e-9
 
 
+@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
+@settings(max_examples=60, deadline=None)
+def test_a_passed_place_is_kept_only_while_the_way_ahead_comes_near_it(
+    open_floor, x: float, y: float
+) -> None:
+    rm = open_floor
+    holds = _holds_along(rm, [(2, 2), (3, 2), (3, 3), (4, 3)])
+    before = list(holds.held[0])
+    xy = np.array([x, y])
+    at = holds.progress(0, xy)
+    holds.release_behind(0, xy, CLEAR)
+    ahead = [xy, *(rm.centres[p] for p in before[at + 1 :])]
+    for p in set(before[: at + 1]) & set(holds.held[0]):
+        c = rm.centres[p]
+        gaps = [
+            np.hypot(
+                *(c - (s + np.clip(np.dot(c - s, e - s) / np.dot(e - s, e - s), 0, 1) * (e - s)))
+            )
+            for s, e in itertools.pairwise(ahead)
+            if np.dot(e - s, e - s) > 0
+        ] or [np.hypot(*(xy - c))]
+        assert min(gaps) < CLEAR + 1e-9
+
+
+#: Four separate ways over the open floor's lattice, one per robot.
+WAYS = (
+    ((0, 0), (1, 0), (1, 1), (2, 1)),
+    ((4, 0), (5, 0), (6, 0)),
+    ((0, 3), (0, 4), (1, 4), (2, 4), (2, 5)),
+    ((5, 3), (5, 4), (6, 4), (6, 5)),
+)
+
+
+@given(xy=st.lists(st.tuples(st.floats(0.0, 8.0), st.floats(0.0, 6.0)), min_size=1, max_size=4))
+@settings(max_examples=60, deadline=None)
+def test_freeing_many_robots_at_once_matches_one_at_a_time(open_floor, xy) -> None:
+    rm = open_floor
+    n = len(xy)
+    one, many = Holds(rm, n), Holds(rm, n)
+    for r in range(n):
+        for c in WAYS[r]:
+            one.grant(r, _place(rm, *c))
+            many.grant(r, _place(rm, *c))
+    at = np.array(xy, dtype=float)
+    for r in range(n):
+        one.release_behind(r, at[r], CLEAR)
+    many.release_behind_many(np.arange(n), at, np.full(n, CLEAR))
+    assert one.held == many.held
+    assert np.array_equal(one.holder, many.holder)
+    assert np.array_equal(one.counts, many.counts)
+
+
 @given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0), turn=st.booleans())
 @settings(max_examples=80, deadline=None)
 def test_freeing_pairs_at_once_matches_one_robot_at_a_time(

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planners.coordination.kernels import places_left_behind
 from worlds.roadmap import Roadmap
 
 #: Nobody holds the place.
@@ -111,18 +112,32 @@ class Holds:
     def release_behind(self, robot: int, xy: np.ndarray, clear: float) -> None:
         """Free the places the robot has left that it is ``clear`` (m, centre to centre)
         from and stays clear of all the way along the places still ahead of it."""
-        h, c = self.held[robot], self._centres
-        x, y = float(xy[0]), float(xy[1])
-        at = self.progress(robot, xy)
-        ahead = [(x, y), *(c[p] for p in h[at + 1 :])]
-        kept = []
-        for j, p in enumerate(h):
-            if j > at or j == len(h) - 1 or not _clear_of(c[p], ahead, clear):
-                kept.append(p)
-            else:
-                self.holder[p] = FREE
-        self.held[robot] = kept
-        self.counts[robot] = len(kept)
+        self.release_behind_many(
+            np.array([robot]), np.asarray(xy, dtype=float)[None], np.array([clear])
+        )
+
+    def release_behind_many(self, robots: np.ndarray, xy: np.ndarray, clear: np.ndarray) -> None:
+        """:meth:`release_behind` for each of ``robots``, standing at ``xy`` (K, 2) with
+        ``clear`` (K,), in one compiled pass."""
+        if len(robots) == 0:
+            return
+        held = [self.held[i] for i in robots.tolist()]
+        offsets = np.zeros(len(held) + 1, dtype=np.int64)
+        np.cumsum([len(h) for h in held], out=offsets[1:])
+        flat = np.fromiter(itertools.chain.from_iterable(held), np.int64, int(offsets[-1]))
+        keep = places_left_behind(flat, offsets, xy, clear, self.roadmap.centres)
+        if keep.all():
+            return
+        for k, i in enumerate(robots.tolist()):
+            s, e = int(offsets[k]), int(offsets[k + 1])
+            if keep[s:e].all():
+                continue
+            kept = [p for p, ok in zip(held[k], keep[s:e].tolist(), strict=True) if ok]
+            for p, ok in zip(held[k], keep[s:e].tolist(), strict=True):
+                if not ok:
+                    self.holder[p] = FREE
+            self.held[i] = kept
+            self.counts[i] = len(kept)
 
     def release_pairs(self, robots: np.ndarray, xy: np.ndarray, clear: np.ndarray) -> None:
         """:meth:`release_behind` at once for robots that hold two places (most that hold
@@ -171,11 +186,3 @@ def _to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) 
     length2 = dx * dx + dy * dy
     f = 0.0 if length2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
     return math.hypot(x - ax - f * dx, y - ay - f * dy)
-
-
-def _clear_of(centre: tuple[float, float], path: list[tuple[float, float]], clear: float) -> bool:
-    """True when every point of the polyline ``path`` is at least ``clear`` from ``centre``."""
-    px, py = centre
-    if len(path) == 1:
-        return math.hypot(px - path[0][0], py - path[0][1]) >= clear
-    return all(_to_segment(px, py, *a, *b) >= clear for a, b in itertools.pairwise(path))

@@ -41,6 +41,7 @@ import numpy as np
 
 from planners.coordination.base import CoordinationStep, FleetView
 from planners.coordination.holds import FREE, Holds
+from planners.coordination.kernels import mover_bubbles
 from planners.registry import make_planner
 from worlds.errors import AisleError
 from worlds.roadmap import Roadmap, dead_ends
@@ -51,6 +52,8 @@ _FAR = 1 << 30
 #: the mover walking on: within this surface gap (m) of its path ahead.
 NEAR_WAY, IN_WAY = 1, 2
 BLOCK_GAP = 0.1
+#: Points along a mover's next ``mover_ahead`` m it is checked at.
+MOVER_SAMPLES = 4
 
 
 @dataclass(frozen=True)
@@ -170,8 +173,8 @@ class PibtCoordinator:
             holds.release_all(int(i))
         pairs = np.nonzero(view.on_floor & (holds.counts == 2))[0]
         holds.release_pairs(pairs, view.xy, self._clear)
-        for i in np.nonzero(view.on_floor & (holds.counts > 2))[0]:
-            holds.release_behind(int(i), view.xy[i], float(self._clear[i]))
+        many = np.nonzero(view.on_floor & (holds.counts > 2))[0]
+        holds.release_behind_many(many, view.xy[many], self._clear[many])
         for i in [k for k, side in enumerate(holds.side) if side]:
             holds.release_side(i, view.xy[i], float(self._clear[i]))
         self._update_goals(view)
@@ -262,27 +265,14 @@ class PibtCoordinator:
         """(P,) how far each place is in the way of people and forklifts this tick:
         :data:`IN_WAY` where a robot would stop a mover walking on, :data:`NEAR_WAY` within
         ``mover_gap`` of one, 0 elsewhere."""
-        out = np.zeros(self.roadmap.size, dtype=np.int64)
-        if len(view.movers) == 0 or self.roadmap.size == 0:
-            return out
-        r = float(view.radius.max(initial=0.0))
         rm = self.roadmap
-        ahead = np.linspace(0.0, self.params.mover_ahead, 4)
-        for x, y, yaw, radius in view.movers:
-            px = x + ahead * np.cos(yaw)
-            py = y + ahead * np.sin(yaw)
-            reach = r + radius + self.params.mover_gap
-            block = r + radius + BLOCK_GAP
-            # Only the places in the box round the mover's walk can be that close.
-            i0, i1 = np.searchsorted(rm.xs, [px.min() - reach, px.max() + reach])
-            j0, j1 = np.searchsorted(rm.ys, [py.min() - reach, py.max() + reach])
-            ids = rm.ids[j0:j1, i0:i1].ravel()
-            ids = ids[ids >= 0]
-            c = rm.centres[ids]
-            d = np.hypot(c[:, None, 0] - px[None], c[:, None, 1] - py[None]).min(axis=1)
-            out[ids[d < reach]] = np.maximum(out[ids[d < reach]], NEAR_WAY)
-            out[ids[d < block]] = IN_WAY
-        return out
+        if len(view.movers) == 0 or rm.size == 0:
+            return np.zeros(rm.size, dtype=np.int64)
+        return mover_bubbles(
+            np.ascontiguousarray(view.movers, dtype=float), rm.xs, rm.ys, rm.ids, rm.centres,
+            float(view.radius.max(initial=0.0)), self.params.mover_gap, BLOCK_GAP,
+            self.params.mover_ahead, MOVER_SAMPLES, rm.size,
+        )  # fmt: skip
 
     def _zone_owners(self) -> dict[int, int]:
         """The robot in each dead end that has one (-2: more than one)."""
