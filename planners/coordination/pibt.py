@@ -137,7 +137,9 @@ class PibtCoordinator:
         self._around: list[dict[int, list[int]]] = [
             {v: self._surroundings(u, v) for v in row} for u, row in enumerate(self._corners)
         ]
-        self._hops: dict[int, list[float]] = {}
+        self._hops: dict[int, list[int]] = {}
+        #: Lanes to go for a robot without a goal: one for every move, none for staying.
+        self._no_goal = [1] * roadmap.size
         self._goal_cache: dict[tuple[float, float], int] = {}
         self._beside_cache: dict[tuple[float, float, float], list[int]] = {}
 
@@ -196,17 +198,17 @@ class PibtCoordinator:
                 self.routes[i] = {}
             self._beside_of[i] = self._beside(int(i), view)
 
-    def _distances(self, goal: int) -> list[float]:
+    def _distances(self, goal: int) -> list[int]:
         """Straight lanes from every place to ``goal`` as a plain list (see
-        Roadmap.distances; inf where unreachable). A diagonal move that closes on the goal
-        along both axes gains two; moves are ranked by whole lanes, not metres, so equally
-        good moves tie and the free one is taken (ranked by metres, a dense fleet pushed
-        robots where a free place was as good: 2040 against 3804 orders an hour on the
-        roadmap alone at 100 robots on warehouse_shift)."""
+        Roadmap.distances; :data:`_FAR` where unreachable). A diagonal move that closes on
+        the goal along both axes gains two; moves are ranked by whole lanes, not metres, so
+        equally good moves tie and the free one is taken (ranked by metres, a dense fleet
+        pushed robots where a free place was as good: 2040 against 3804 orders an hour on
+        the roadmap alone at 100 robots on warehouse_shift)."""
         got = self._hops.get(goal)
         if got is None:
             d = self.roadmap.distances(goal)
-            got = self._hops[goal] = np.where(d >= 0, d, np.inf).tolist()
+            got = self._hops[goal] = np.where(d >= 0, d, _FAR).tolist()
         return got
 
     def _goal_for(self, xy: np.ndarray) -> int:
@@ -370,30 +372,36 @@ class PibtCoordinator:
         the next place of its route, straight on, then staying."""
         nb = self._neighbours[u]
         goal = int(self.goal_place[a])
-        dist = self._distances(goal) if goal >= 0 else None
-        route_next = self._route(a, u, goal).get(u, -1) if goal >= 0 else -1
+        holder, bubble = self._holder_now, self._bubble_now
+        if goal >= 0:
+            dist = self._distances(goal)
+            route_next = self._route(a, u, goal).get(u, -1)
+        else:
+            dist = self._no_goal
+            route_next = -1
         heading = int(self.heading[a])
         straight = nb[heading] if heading >= 0 else -1
-        options = [v for v in nb if v >= 0] + [u]
-        holder, bubble = self._holder_now, self._bubble_now
-
-        def hops(v: int) -> float:
-            if dist is None:
-                return 0.0 if v == u else 1.0
-            return round(dist[v], 3) if dist[v] < _FAR else _FAR
-
-        def key(v: int) -> tuple[int, float, int, int, int, int]:
-            d = hops(v)
-            taken = int(holder[v] not in (FREE, a))
-            way = int(bubble[v])
-            return (way, d, taken, int(v != route_next), int(v != straight), int(v == u))
-
-        keys = {v: key(v) for v in options}
-        # What the robot waits for: its best place as if no person were near.
-        self._want[a] = min((v for v in options if v != u), key=lambda v: keys[v][1:], default=-1)
+        # Ranked by (mover's way, lanes to go, taken, off the route, not straight on,
+        # staying), then in lane order; the place id last.
+        keyed = [
+            (bubble[v], dist[v], holder[v] not in (FREE, a), v != route_next, v != straight,
+             False, k, v)
+            for k, v in enumerate(nb)
+            if v >= 0
+        ]  # fmt: skip
+        if keyed:
+            # What the robot waits for: its best place as if no person were near.
+            self._want[a] = min(key[1:] for key in keyed)[-1]
+        else:
+            self._want[a] = -1
+        stay = dist[u] if goal >= 0 else 0
+        keyed.append(
+            (bubble[u], stay, holder[u] not in (FREE, a), u != route_next, u != straight, True,
+             len(nb), u)
+        )  # fmt: skip
         # A robot never steps further into a mover's way than it stands.
-        options = [v for v in options if bubble[v] <= bubble[u]]
-        return sorted(options, key=keys.__getitem__)
+        here = bubble[u]
+        return [key[-1] for key in sorted(keyed) if key[0] <= here]
 
     def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
         """Robot ``a``'s improved-A* route over the roadmap as place -> next place,
