@@ -336,3 +336,30 @@ def test_a_robot_never_steps_into_the_way_of_a_person(open_floor) -> None:
     coord.step(view)
     bubble = coord._mover_bubbles(view)
     assert bubble[coord.holds.target(0)] == 0
+
+
+def test_a_robot_a_person_walks_toward_turns_back_to_the_place_behind_it(open_floor) -> None:
+    rm = open_floor
+    behind, here, goal = _place(rm, 3, 2), _place(rm, 3, 3), _place(rm, 3, 5)
+    # A person two places east walks west along the robot's row; robots that cannot be
+    # pushed stand north and west of it, so the only way out of the person's way is back.
+    person = [*rm.centres[_place(rm, 5, 3)], np.pi, 0.3]
+    others = [rm.centres[_place(rm, 3, 4)], rm.centres[_place(rm, 2, 3)]]
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    xy = [rm.centres[behind] + 0.3 * (rm.centres[here] - rm.centres[behind]), *others]
+    view = _view(xy, [rm.centres[goal], *others], [person])
+    view.active[1:] = False
+    coord.reset(view)
+    coord.holds.release_all(0)
+    coord.holds.grant(0, behind)
+    coord.holds.grant(0, here)
+    bubble = coord._mover_bubbles(view)
+    assert bubble[here] == 2 and bubble[behind] == 1
+    step = coord.step(view)
+    assert coord.holds.target(0) == behind
+    assert np.allclose(step.corridors[0][-1], rm.centres[behind])
+    # Once clear of the place it turned away from, it lets it go.
+    view = _view([rm.centres[behind], *others], [rm.centres[goal], *others], [person])
+    view.active[1:] = False
+    coord.step(view)
+    assert coord.holds.holder[here] != 0

@@ -69,6 +69,16 @@ class Holds:
         self.counts[robot] += 1
         self.targets[robot] = place
 
+    def turn_back(self, robot: int, place: int) -> None:
+        """Make a place the robot still holds behind it its target again; the places it
+        was cleared into beyond it are now behind it, freed once it is clear of them."""
+        h = self.held[robot]
+        assert self.holder[place] == robot and place in h, "only a held place can be turned to"
+        h.remove(place)
+        h.append(place)
+        self.revision[robot] += 1
+        self.targets[robot] = place
+
     def grant_side(self, robot: int, place: int) -> None:
         """Let the robot's body reach into a free place beside its lane; its target stays."""
         assert self.holder[place] == FREE, "a held place cannot be granted"

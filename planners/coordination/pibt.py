@@ -298,7 +298,7 @@ class PibtCoordinator:
                 if corners and not self._diagonal_open(a, u, v, corners):
                     continue
                 h = int(self.holds.holder[v])
-                if v != u and h == a:
+                if v != u and h == a and not self._retreat(u, v, corners):
                     continue  # a robot keeps to the place it was cleared into
                 if v != u and h not in (FREE, a) and self._target[h] != v:
                     continue  # a place behind a moving robot
@@ -320,6 +320,14 @@ class PibtCoordinator:
             return False
         finally:
             self._on_stack[u] = False
+
+    def _retreat(self, u: int, v: int, corners: tuple[int, ...]) -> bool:
+        """A robot cleared into ``u`` in a person's or forklift's way may turn back along a
+        straight lane into ``v``, the place it still holds behind it, when ``v`` is less in
+        the way: a person walking toward a robot that may not turn back stands still in
+        front of it for good."""
+        bubble = self._bubble_now
+        return not corners and bubble[u] == IN_WAY and bubble[v] < IN_WAY
 
     def _push_beside(self, a: int) -> None:
         """Robot ``a`` stays on its goal place and pushes the robots off the places beside
@@ -448,6 +456,10 @@ class PibtCoordinator:
                 holds.grant(int(a), v)
                 for c in corners:
                     holds.grant_side(int(a), c)
+                self.heading[a] = self._neighbours[u].index(v)
+                continue
+            if v != u and holds.holder[v] == a:
+                holds.turn_back(int(a), v)
                 self.heading[a] = self._neighbours[u].index(v)
                 continue
             at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
