@@ -12,7 +12,8 @@ Robots drive continuously, so a step is taken only by the robots that are *ready
 their braking distance of the last place they are cleared to. The rest hold their places and
 cannot be pushed, and a robot never turns back into a place it is leaving: a robot pushed
 aside keeps to the place it was pushed into (turning back while it turned on the spot undid
-the push, and the two robots stood each wanting the other's place). A robot is cleared into
+the push, and the two robots stood each wanting the other's place). The one exception is a
+robot cleared into a person's way, which may turn back out of it. A robot is cleared into
 a place only once that place is free (see :mod:`planners.coordination.holds`) and a push
 never closes a cycle (no rotations), so a clearance never waits on a ring of clearances:
 robots on the roadmap cannot meet. That does not make waiting cycle-free: two robots that
@@ -26,9 +27,10 @@ Diagonal lanes cut the staircase a rectilinear roadmap makes of open floor, but 
 one passes closer than two radii to the places at its corners: it holds them while it
 crosses, and takes a diagonal only in free flow, where holding them costs nobody a place.
 A robot at a station off every place holds the places its body reaches into in the same
-way. No robot steps into the way of a person or forklift, and those standing where they
-would stop one plan first: a mover walks its route and gives way to robots, so a robot in
-its way that waited for it to pass would wait for good.
+way, and pushes the robots on them aside. No robot steps into the way of a person or
+forklift, and those standing where they would stop one plan first: a mover walks its route
+and gives way to robots, so a robot in its way that waited for it to pass would wait for
+good.
 """
 
 from __future__ import annotations
