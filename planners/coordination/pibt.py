@@ -167,6 +167,7 @@ class PibtCoordinator:
         self._goals = np.full((n, 2), np.nan)
         #: The places beside each robot's goal (see :meth:`_beside`).
         self._beside_of: list[list[int]] = [[] for _ in range(n)]
+        self._has_beside = np.zeros(n, dtype=bool)
         self._clear = view.radius + float(view.radius.max(initial=0.0)) + self.params.release_gap
 
     # ----------------------------------------------------------------- one tick
@@ -199,6 +200,7 @@ class PibtCoordinator:
                 self.since[i] = view.time
                 self.routes[i] = {}
             self._beside_of[i] = self._beside(int(i), view)
+            self._has_beside[i] = bool(self._beside_of[i])
 
     def _distances(self, goal: int) -> list[int]:
         """Straight lanes from every place to ``goal`` as a plain list (see
@@ -239,9 +241,9 @@ class PibtCoordinator:
         self._want = np.full(n, -1, dtype=np.int64)
         self._reserved = np.full(self.roadmap.size, FREE, dtype=np.int64)
         self._on_stack = np.zeros(self.roadmap.size, dtype=bool)
-        for i in np.nonzero((target >= 0) & ~ready)[0]:
-            self._next[i] = target[i]
-            self._reserved[target[i]] = i
+        still = np.nonzero((target >= 0) & ~ready)[0]
+        self._next[still] = target[still]
+        self._reserved[target[still]] = still
         self._zone_owner = self._zone_owners()
         self._bubble = self._mover_bubbles(view)
         # Plain lists for the candidates' ranking, which reads them place by place.
@@ -253,17 +255,18 @@ class PibtCoordinator:
         # Robots in a person's or forklift's way clear it first, pushing others aside.
         priority = np.where(in_way, priority + 1e12, priority)
         at_goal = ready & (self.goal_place >= 0) & (self.goal_place == target)
-        beside = at_goal & np.array([bool(b) for b in self._beside_of], dtype=bool)
-        for a in sorted(np.nonzero(moving | beside)[0], key=lambda i: -priority[i]):
+        beside = at_goal & self._has_beside
+        order = np.nonzero(moving | beside)[0]
+        for a in order[np.argsort(-priority[order], kind="stable")].tolist():
             if self._next[a] >= 0:
                 continue
             if moving[a]:
-                self._pibt(int(a))
+                self._pibt(a)
             else:
-                self._push_beside(int(a))
-        for a in np.nonzero(ready & (self._next < 0))[0]:
-            self._next[a] = target[a]
-            self._reserved[target[a]] = a
+                self._push_beside(a)
+        rest = np.nonzero(ready & (self._next < 0))[0]
+        self._next[rest] = target[rest]
+        self._reserved[target[rest]] = rest
 
     def _mover_bubbles(self, view: FleetView) -> np.ndarray:
         """(P,) how far each place is in the way of people and forklifts this tick:
@@ -451,28 +454,32 @@ class PibtCoordinator:
         step = CoordinationStep.free(n)
         step.routed = True
         waiting = np.zeros(n, dtype=bool)
-        for a in np.nonzero(ready)[0]:
-            v, u = int(self._next[a]), int(target[a])
-            corners = self._corners[u].get(v, ()) if v != u else ()
-            if v != u and holds.holder[v] == FREE and all(holds.holder[c] == FREE for c in corners):
-                holds.grant(int(a), v)
-                for c in corners:
-                    holds.grant_side(int(a), c)
-                self.heading[a] = self._neighbours[u].index(v)
-                continue
-            if v != u and holds.holder[v] == a:
-                holds.turn_back(int(a), v)
-                self.heading[a] = self._neighbours[u].index(v)
-                continue
-            at_goal = self.goal_place[a] < 0 or self.goal_place[a] == u
-            if at_goal and self._clear_beside(int(a), view):
+        nxt, tgt, goal_place = self._next.tolist(), target.tolist(), self.goal_place.tolist()
+        holder = holds.holder
+        for a in np.nonzero(ready)[0].tolist():
+            v, u = nxt[a], tgt[a]
+            if v != u:
+                corners = self._corners[u].get(v, ())
+                h = holder[v]
+                if h == FREE and all(holder[c] == FREE for c in corners):
+                    holds.grant(a, v)
+                    for c in corners:
+                        holds.grant_side(a, c)
+                    self.heading[a] = self._neighbours[u].index(v)
+                    continue
+                if h == a:
+                    holds.turn_back(a, v)
+                    self.heading[a] = self._neighbours[u].index(v)
+                    continue
+            at_goal = goal_place[a] < 0 or goal_place[a] == u
+            if at_goal and self._clear_beside(a, view):
                 continue
             waiting[a] = True
             if at_goal:
                 step.waits_for[a] = self._stuck_beside
                 continue
             want = v if v != u else int(self._want[a])
-            if want >= 0 and not (v == u and self._bubble[want]):
+            if want >= 0 and not (v == u and self._bubble_now[want]):
                 step.waits_for[a] = self._blocker(a, u, want)
         step.waiting = waiting
         step.corridors = self._corridors(view)
