@@ -70,12 +70,12 @@ class Holds:
         self.targets[robot] = place
 
     def turn_back(self, robot: int, place: int) -> None:
-        """Make a place the robot still holds behind it its target again; the places it
-        was cleared into beyond it are now behind it, freed once it is clear of them."""
+        """The robot, holding two places, turns back along the lane between them: the one
+        behind it is its target again, the one it was cleared into is behind it and freed
+        once it is clear of it."""
         h = self.held[robot]
-        assert self.holder[place] == robot and place in h, "only a held place can be turned to"
-        h.remove(place)
-        h.append(place)
+        assert len(h) == 2 and h[0] == place, "a robot turns back only along its one lane"
+        h.reverse()
         self.revision[robot] += 1
         self.targets[robot] = place
 

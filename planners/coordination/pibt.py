@@ -303,7 +303,7 @@ class PibtCoordinator:
                 if corners and not self._diagonal_open(a, u, v, corners):
                     continue
                 h = int(self.holds.holder[v])
-                if v != u and h == a and not self._retreat(u, v, corners):
+                if v != u and h == a and not self._retreat(a, u, v, corners):
                     continue  # a robot keeps to the place it was cleared into
                 if v != u and h not in (FREE, a) and self._target[h] != v:
                     continue  # a place behind a moving robot
@@ -326,13 +326,16 @@ class PibtCoordinator:
         finally:
             self._on_stack[u] = False
 
-    def _retreat(self, u: int, v: int, corners: tuple[int, ...]) -> bool:
+    def _retreat(self, a: int, u: int, v: int, corners: tuple[int, ...]) -> bool:
         """A robot cleared into ``u`` in a person's or forklift's way may turn back along a
         straight lane into ``v``, the place it still holds behind it, when ``v`` is less in
         the way: a person walking toward a robot that may not turn back stands still in
-        front of it for good."""
+        front of it for good. Only a robot on the one lane between the two places it holds
+        turns back, so its way back is that lane."""
         bubble = self._bubble_now
-        return not corners and bubble[u] == IN_WAY and bubble[v] < IN_WAY
+        if corners or bubble[u] != IN_WAY or bubble[v] >= IN_WAY:
+            return False
+        return self.holds.held[a] == [v, u]
 
     def _push_beside(self, a: int) -> None:
         """Robot ``a`` stays on its goal place and pushes the robots off the places beside
