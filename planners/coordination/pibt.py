@@ -26,6 +26,9 @@ a time.
 Diagonal lanes cut the staircase a rectilinear roadmap makes of open floor, but a robot on
 one passes closer than two radii to the places at its corners: it holds them while it
 crosses, and takes a diagonal only in free flow, where holding them costs nobody a place.
+On a sparse floor (under 3 robots per 100 places) free corners are enough: a diffbot turns
+on the spot at every step of a staircase, and on warehouse_shift 25 robots served 17 %
+more orders so; at 75 and 100 robots the held corners cost more than the turns saved.
 A robot at a station off every place holds the places its body reaches into in the same
 way, and pushes the robots on them aside. No robot steps into the way of a person or
 forklift, and those standing where they would stop one plan first: a mover walks its route
@@ -73,9 +76,11 @@ class PibtParams:
     #: Robots may also take the diagonal lanes between places, holding the two places
     #: beside each while they cross; off, they keep to the four straight lanes. A
     #: diagonal is taken only in free flow: into a free place, with no other robot
-    #: within ``diagonal_quiet`` lattice steps of it.
+    #: within ``diagonal_quiet`` lattice steps of it, unless the fleet is sparse (fewer
+    #: robots on the floor than this share of the places), when free corners suffice.
     diagonal: bool = True
     diagonal_quiet: int = 1
+    diagonal_sparse: float = 0.03
     #: Places within this surface gap (m) of a person or forklift, or of where it will be
     #: after walking on ``mover_ahead`` (m), are left to it: robots take them last and
     #: leave them when they can (a mover gives way to robots, so robots clear its way).
@@ -84,7 +89,7 @@ class PibtParams:
 
     def __post_init__(self) -> None:
         """Refuse values that make no rule, naming the field."""
-        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead"):
+        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead", "diagonal_sparse"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
@@ -245,6 +250,7 @@ class PibtCoordinator:
         self._next[still] = target[still]
         self._reserved[target[still]] = still
         self._zone_owner = self._zone_owners()
+        self._sparse = int(view.on_floor.sum()) < self.params.diagonal_sparse * self.roadmap.size
         self._bubble = self._mover_bubbles(view)
         # Plain lists for the candidates' ranking, which reads them place by place.
         self._holder_now = self.holds.holder.tolist()
@@ -372,7 +378,7 @@ class PibtCoordinator:
             for c in corners
         ):
             return False
-        return all(holder[p] in (FREE, a) for p in self._around[u][v])
+        return self._sparse or all(holder[p] in (FREE, a) for p in self._around[u][v])
 
     def _surroundings(self, u: int, v: int) -> list[int]:
         """The places within ``diagonal_quiet`` lattice steps of the lane from u to v."""
