@@ -18,8 +18,9 @@ def test_every_shipped_scenario_validates(capsys):
     assert {f.stem for f in files} >= EXPECTED
     assert main(["validate", *map(str, files)]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert len(out) == len(files)
-    assert all(": ok (" in line for line in out)
+    assert sum(": ok (" in line for line in out) == len(files)
+    # Besides one ok line a file, only notes (a PIBT scenario's off-roadmap stations).
+    assert all(": ok (" in line or ": note: " in line for line in out)
 
 
 def test_shipped_names_resolve(capsys):
