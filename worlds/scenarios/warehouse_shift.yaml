@@ -3,9 +3,9 @@
 # units, 2.5 m aisles, 4 m cross aisles) with 60 pick stations in the aisles, 12 drop
 # stations along the south wall and 4 charge and 20 park stations along the north wall.
 # 80 diffbots start spread over the floor; orders arrive at 6000 an hour, more than the
-# fleet can serve, so throughput is what the fleet and its coordination (PIBT) allow. Idle
-# robots drive to park stations. Three people and a forklift move through the cross aisles
-# and the north band. Sweep the fleet size with `aisle run warehouse_shift --set fleet.count=N`.
+# fleet can serve, so throughput is what the fleet and its coordination allow. Idle robots
+# drive to park stations. Three people and a forklift move through the cross aisles and the
+# north band. Sweep the fleet size with `aisle run warehouse_shift --set fleet.count=N`.
 
 name: warehouse_shift
 seed: 12
@@ -27,7 +27,7 @@ warehouse:
 fleet: {count: 80, spec: diffbot, start: spread}
 orders: {rate_per_hour: 6000, pick: any, drop: any}
 assign: nearest-idle
-coordination: pibt          # none | right-of-way | pibt (see docs/scenarios.md)
+coordination: right-of-way  # none | right-of-way | pibt (see docs/scenarios.md)
 
 moving:
   - name: person_1
