@@ -74,24 +74,37 @@ def test_the_target_is_never_freed(open_floor, x: float, y: float) -> None:
     assert holds.holder[target] == 0
 
 
-@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
-@settings(max_examples=60, deadline=None)
-def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
-    open_floor, x: float, y: float
-) -> None:
-    rm = open_floor
+def _release_on_a_turning_way(rm, x: float, y: float):
+    """A robot on a way with a turn releases behind it at (x, y): the places it held, those
+    it keeps, the index of its stretch and the way still ahead of it."""
     holds = _holds_along(rm, [(2, 2), (3, 2), (3, 3), (4, 3)])
     before = list(holds.held[0])
     xy = np.array([x, y])
     at = holds.progress(0, xy)
     holds.release_behind(0, xy, CLEAR)
     ahead = [xy, *(rm.centres[p] for p in before[at + 1 :])]
-    for p in set(before) - set(holds.held[0]):
-        c = rm.centres[p]
-        assert np.hypot(*(xy - c)) >= CLEAR - 1e-9
-        for s, e in itertools.pairwise(ahead):
-            f = np.clip(np.dot(c - s, e - s) / max(np.dot(e - s, e - s), 1e-12), 0, 1)
-            assert np.hypot(*(c - (s + f * (e - s)))) >= CLEAR - 1e-9
+    return before, holds.held[0], at, ahead
+
+
+def _gaps(c: np.ndarray, ahead: list[np.ndarray]) -> list[float]:
+    """Distance from c to each stretch of the way ahead (a point where it has none)."""
+    gaps = []
+    for s, e in itertools.pairwise(ahead):
+        f = np.clip(np.dot(c - s, e - s) / max(np.dot(e - s, e - s), 1e-12), 0, 1)
+        gaps.append(float(np.hypot(*(c - (s + f * (e - s))))))
+    return gaps or [float(np.hypot(*(ahead[0] - c)))]
+
+
+@given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
+@settings(max_examples=60, deadline=None)
+def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
+    open_floor, x: float, y: float
+) -> None:
+    before, kept, _, ahead = _release_on_a_turning_way(open_floor, x, y)
+    for p in set(before) - set(kept):
+        c = open_floor.centres[p]
+        assert np.hypot(*(ahead[0] - c)) >= CLEAR - 1e-9
+        assert min(_gaps(c, ahead)) >= CLEAR - 1e-9
 
 
 @given(x=st.floats(0.0, 8.0), y=st.floats(0.0, 6.0))
@@ -99,23 +112,9 @@ def test_a_freed_place_is_clear_of_the_robot_and_of_the_way_ahead(
 def test_a_passed_place_is_kept_only_while_the_way_ahead_comes_near_it(
     open_floor, x: float, y: float
 ) -> None:
-    rm = open_floor
-    holds = _holds_along(rm, [(2, 2), (3, 2), (3, 3), (4, 3)])
-    before = list(holds.held[0])
-    xy = np.array([x, y])
-    at = holds.progress(0, xy)
-    holds.release_behind(0, xy, CLEAR)
-    ahead = [xy, *(rm.centres[p] for p in before[at + 1 :])]
-    for p in set(before[: at + 1]) & set(holds.held[0]):
-        c = rm.centres[p]
-        gaps = [
-            np.hypot(
-                *(c - (s + np.clip(np.dot(c - s, e - s) / np.dot(e - s, e - s), 0, 1) * (e - s)))
-            )
-            for s, e in itertools.pairwise(ahead)
-            if np.dot(e - s, e - s) > 0
-        ] or [np.hypot(*(xy - c))]
-        assert min(gaps) < CLEAR + 1e-9
+    before, kept, at, ahead = _release_on_a_turning_way(open_floor, x, y)
+    for p in set(before[: at + 1]) & set(kept):
+        assert min(_gaps(open_floor.centres[p], ahead)) < CLEAR + 1e-9
 
 
 #: Four separate ways over the open floor's lattice, one per robot.

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planners.coordination.kernels import places_left_behind
+from planners.coordination.kernels import places_left_behind, to_segment
 from worlds.roadmap import Roadmap
 
 #: Nobody holds the place.
@@ -114,7 +114,7 @@ class Holds:
         x, y = float(xy[0]), float(xy[1])
         best, at = math.inf, 0
         for k in range(len(h) - 1):
-            d = _to_segment(x, y, *c[h[k]], *c[h[k + 1]])
+            d = to_segment(x, y, *c[h[k]], *c[h[k + 1]])
             if d <= best + 1e-9:
                 best, at = d, k
         return at
@@ -188,11 +188,3 @@ class Holds:
         if goal is not None:
             pts.append(np.asarray(goal, dtype=float))
         return np.asarray(pts, dtype=float)
-
-
-def _to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
-    """Distance from (x, y) to the segment from a to b."""
-    dx, dy = bx - ax, by - ay
-    length2 = dx * dx + dy * dy
-    f = 0.0 if length2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
-    return math.hypot(x - ax - f * dx, y - ay - f * dy)

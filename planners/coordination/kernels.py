@@ -15,8 +15,8 @@ import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
-def _to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
-    """Distance from (x, y) to the segment from a to b."""
+def to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from (x, y) to the segment from a to b (compiled, and callable from Python)."""
     dx, dy = bx - ax, by - ay
     length2 = dx * dx + dy * dy
     f = 0.0
@@ -42,7 +42,7 @@ def places_left_behind(
         best, at = math.inf, 0
         for j in range(e - s - 1):
             a, b = flat[s + j], flat[s + j + 1]
-            d = _to_segment(x, y, centres[a, 0], centres[a, 1], centres[b, 0], centres[b, 1])
+            d = to_segment(x, y, centres[a, 0], centres[a, 1], centres[b, 0], centres[b, 1])
             if d <= best + 1e-9:
                 best, at = d, j
         for j in range(min(at + 1, e - s - 1)):
@@ -54,7 +54,7 @@ def places_left_behind(
                 ax, ay = x, y
                 for m in range(s + at + 1, e):
                     bx, by = centres[flat[m], 0], centres[flat[m], 1]
-                    if _to_segment(px, py, ax, ay, bx, by) < clear[k]:
+                    if to_segment(px, py, ax, ay, bx, by) < clear[k]:
                         ok = False
                         break
                     ax, ay = bx, by
