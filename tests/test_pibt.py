@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planners.coordination.ideal import run_lockstep
-from planners.coordination.pibt import PibtCoordinator
+from planners.coordination.pibt import PibtCoordinator, PibtParams
 from runner.scenarios import load
 from worlds.roadmap import PLACE_MARGIN, build_roadmap
 
@@ -89,3 +89,13 @@ def test_same_seed_same_moves(roadmap) -> None:
     a, _, _ = _run(roadmap, 20, 5, 50)
     b, _, _ = _run(roadmap, 20, 5, 50)
     assert np.array_equal(a.positions, b.positions)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("ready_margin", -0.1), ("mover_gap", float("nan")), ("diagonal_sparse", -0.01),
+     ("diagonal_sparse", float("inf")), ("diagonal_quiet", -1), ("diagonal_quiet", 1.5)],
+)  # fmt: skip
+def test_parameters_that_make_no_rule_are_refused_by_name(field: str, value: float) -> None:
+    with pytest.raises(ValueError, match=f"PibtParams.{field} "):
+        PibtParams(**{field: value})
