@@ -25,16 +25,22 @@ def floor():
     return build_roadmap(grid, (10.0, 8.0), [], RADIUS)
 
 
-def _plain(rm, movers, near: float, block: float, ahead: float, samples: int) -> np.ndarray:
-    """Every place against every sample point of every mover."""
+def _plain(
+    rm, movers, near: float, block: float, ahead: float, samples: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every place against every sample point of every mover; also where a place lies
+    within a rounding error of a mover's threshold, where either reading is right."""
     out = np.zeros(rm.size, dtype=np.int64)
+    edge = np.zeros(rm.size, dtype=bool)
     s = np.linspace(0.0, ahead, samples)
     for x, y, yaw, r in movers:
         px, py = x + s * np.cos(yaw), y + s * np.sin(yaw)
         d = np.hypot(rm.centres[:, None, 0] - px, rm.centres[:, None, 1] - py).min(axis=1)
         out[d < RADIUS + r + near] = np.maximum(out[d < RADIUS + r + near], 1)
         out[d < RADIUS + r + block] = 2
-    return out
+        for gap in (near, block):
+            edge |= np.abs(d - (RADIUS + r + gap)) < 1e-9
+    return out, edge
 
 
 mover = st.tuples(
@@ -57,9 +63,8 @@ def test_mover_marks_match_every_place_checked_against_every_point(
     got = mover_bubbles(
         m, rm.xs, rm.ys, rm.ids, rm.centres, RADIUS, near, 0.1, ahead, samples, rm.size
     )
-    want = _plain(rm, movers, near, 0.1, ahead, samples)
-    # Only a place within a rounding error of a threshold may differ.
-    assert np.count_nonzero(got != want) <= 1
+    want, edge = _plain(rm, movers, near, 0.1, ahead, samples)
+    assert (got == want)[~edge].all()
     assert (got >= 0).all() and (got <= 2).all()
 
 

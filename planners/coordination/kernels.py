@@ -83,10 +83,11 @@ def mover_bubbles(
             py[k] = y + s * math.sin(yaw)
         reach = radius + r + near_gap
         block = radius + r + block_gap
-        i0 = np.searchsorted(xs, px.min() - reach)
-        i1 = np.searchsorted(xs, px.max() + reach)
-        j0 = np.searchsorted(ys, py.min() - reach)
-        j1 = np.searchsorted(ys, py.max() + reach)
+        window = max(reach, block)
+        i0 = np.searchsorted(xs, px.min() - window)
+        i1 = np.searchsorted(xs, px.max() + window)
+        j0 = np.searchsorted(ys, py.min() - window)
+        j1 = np.searchsorted(ys, py.max() + window)
         for j in range(j0, j1):
             for i in range(i0, i1):
                 p = ids[j, i]
@@ -100,3 +101,15 @@ def mover_bubbles(
                 elif d < reach and out[p] < 1:
                     out[p] = 1
     return out
+
+
+def warm_up() -> None:
+    """Compile (or load) these loops now, with the argument types the coordinators pass, so
+    no timed tick pays for it."""
+    centres = np.zeros((2, 2))
+    held = np.array([0, 1], dtype=np.int64)
+    places_left_behind(held, held, np.zeros((1, 2)), np.ones(1), centres)
+    ids = np.array([[0, 1]], dtype=np.int64)
+    axis = np.array([0.0, 1.0])
+    mover_bubbles(np.zeros((1, 4)), axis, axis[:1], ids, centres, 0.3, 0.5, 0.1, 1.5, 4, 2)
+    to_segment(0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
