@@ -76,6 +76,10 @@ class Coordinator(Protocol):
 
     name: str
 
+    def warm_up(self) -> None:
+        """Compile (or load) what the coordinator runs every tick, before the first one."""
+        ...
+
     def reset(self, view: FleetView) -> None:
         """Start an episode with the fleet where it stands."""
         ...

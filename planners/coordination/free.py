@@ -11,6 +11,9 @@ class NoCoordination:
 
     name = "none"
 
+    def warm_up(self) -> None:
+        """Nothing is compiled."""
+
     def reset(self, view: FleetView) -> None:
         """Nothing to remember."""
 

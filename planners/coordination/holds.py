@@ -172,19 +172,20 @@ class Holds:
         """(K, 2) the path the robot is cleared along: from where it is through the centres
         of the places ahead of it, and on to ``goal`` when it stands off the roadmap's
         target place (a station a little away from every place)."""
-        h, c = self.held[robot], self.roadmap.centres
+        h, c = self.held[robot], self._centres
         at = self.progress(robot, xy)
-        pts = [np.asarray(xy, dtype=float)]
+        x, y = float(xy[0]), float(xy[1])
+        pts = [(x, y)]
         if len(h) > 1:
             # Back onto the lane it is on first: a robot off its lane's line would cut
             # toward places it does not hold.
-            a, b = c[h[at]], c[h[at + 1]]
-            ab = b - a
-            f = float(np.clip(np.dot(xy - a, ab) / max(float(np.dot(ab, ab)), 1e-12), 0, 1))
-            on_lane = a + f * ab
-            if float(np.hypot(*(xy - on_lane))) > LANE_TOLERANCE:
+            (ax, ay), (bx, by) = c[h[at]], c[h[at + 1]]
+            dx, dy = bx - ax, by - ay
+            f = min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / max(dx * dx + dy * dy, 1e-12)))
+            on_lane = (ax + f * dx, ay + f * dy)
+            if math.hypot(x - on_lane[0], y - on_lane[1]) > LANE_TOLERANCE:
                 pts.append(on_lane)
         pts += [c[p] for p in (h[at + 1 :] or h[-1:])]
         if goal is not None:
-            pts.append(np.asarray(goal, dtype=float))
+            pts.append((float(goal[0]), float(goal[1])))
         return np.asarray(pts, dtype=float)

@@ -44,9 +44,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.coordination import kernels, pibt_search
 from planners.coordination.base import CoordinationStep, FleetView
 from planners.coordination.holds import FREE, Holds
 from planners.coordination.kernels import mover_bubbles
+from planners.coordination.pibt_search import pibt_step
 from planners.registry import make_planner
 from worlds.errors import AisleError
 from worlds.roadmap import Roadmap, dead_ends
@@ -126,40 +128,56 @@ class PibtCoordinator:
             self.params.route_planner, connectivity=8 if self.params.diagonal else 4
         )
         self._lattice = roadmap.lattice_grid()
-        # A place's lanes: the four straight ones, then the diagonal ones, each with the
-        # places at its corners (none for a straight lane).
-        straight = [[(int(v), ()) for v in row] for row in roadmap.neighbours.tolist()]
+        # A place's lanes by slot: the four straight ones, then the diagonal ones, each with
+        # the places at its corners (-1: none; none at all for a straight lane).
+        nb, corners = roadmap.neighbours, np.full((roadmap.size, 4, 2), -1, dtype=np.int64)
         if self.params.diagonal:
-            for row, diag, corners in zip(
-                straight, roadmap.diagonals.tolist(), roadmap.corners.tolist(), strict=True
-            ):
-                for v, cs in zip(diag, corners, strict=True):
-                    row.append((v, tuple(c for c in cs if c >= 0)))
-        self._neighbours: list[list[int]] = [[v for v, _ in row] for row in straight]
+            nb = np.hstack([nb, roadmap.diagonals])
+            corners = np.concatenate([corners, roadmap.corners], axis=1)
+        self._nb = np.ascontiguousarray(nb, dtype=np.int64)
+        self._corner_places = np.ascontiguousarray(corners, dtype=np.int64)
+        self._has_corners = (corners >= 0).any(axis=2) & (nb >= 0)
+        self._neighbours: list[list[int]] = self._nb.tolist()
         self._corners: list[dict[int, tuple[int, ...]]] = [
-            {v: cs for v, cs in row if v >= 0 and cs} for row in straight
+            {int(v): tuple(int(c) for c in cs if c >= 0)
+             for v, cs, on in zip(row, crow, has, strict=True) if on}
+            for row, crow, has in zip(self._nb, corners, self._has_corners, strict=True)
+        ]  # fmt: skip
+        #: Each diagonal lane's surroundings, lane u * slots + k at
+        #: ``_around[_around_at[lane]:_around_at[lane + 1]]``: the places within
+        #: ``diagonal_quiet`` lattice steps of it, which must be clear of other robots.
+        around = [
+            self._surroundings(u, int(self._nb[u, k])) if self._has_corners[u, k] else []
+            for u in range(roadmap.size)
+            for k in range(self._nb.shape[1])
         ]
-        #: Each diagonal lane's surroundings: the places within ``diagonal_quiet``
-        #: lattice steps of it, which must be clear of other robots for it to be taken.
-        self._around: list[dict[int, list[int]]] = [
-            {v: self._surroundings(u, v) for v in row} for u, row in enumerate(self._corners)
-        ]
-        self._hops: dict[int, list[int]] = {}
-        #: Lanes to go for a robot without a goal: one for every move, none for staying.
-        self._no_goal = [1] * roadmap.size
+        self._around_at = np.zeros(len(around) + 1, dtype=np.int64)
+        np.cumsum([len(a) for a in around], out=self._around_at[1:])
+        self._around = np.array(list(itertools.chain.from_iterable(around)), dtype=np.int64)
+        #: Lanes to go from every place, one row per goal place (see :meth:`_distances`).
+        self._row_of: dict[int, int] = {}
+        self._table = np.zeros((0, roadmap.size), dtype=np.int64)
+        self._zones = int(self.zone.max(initial=-1)) + 1
         self._goal_cache: dict[tuple[float, float], int] = {}
         self._beside_cache: dict[tuple[float, float, float], list[int]] = {}
+        # Distances to every station's place now, as set-up, so no tick waits for them.
+        for place in roadmap.station_places.values():
+            self._distances(place)
 
     # ----------------------------------------------------------------- episode
+    def warm_up(self) -> None:
+        """Load the compiled loops now, so the first tick does not."""
+        kernels.warm_up()
+        pibt_search.warm_up()
+
     def reset(self, view: FleetView) -> None:
-        """Each robot on the floor holds the free place nearest it. Distances to every
-        station's place are worked out now, so no tick waits for them."""
+        """Each robot on the floor holds the free place nearest it."""
         n = view.count
-        for place in self.roadmap.station_places.values():
-            self._distances(place)
         self.holds = Holds(self.roadmap, n)
         self.tie = self.rng.random(n)
         self.goal_place = np.full(n, -1, dtype=np.int64)
+        #: Each robot's goal's row of the distance table (0 while it has no goal).
+        self._dist_row = np.zeros(n, dtype=np.int64)
         self.since = np.zeros(n)
         self.heading = np.full(n, -1, dtype=np.int64)
         self.routes: list[dict[int, int]] = [{} for _ in range(n)]
@@ -173,6 +191,7 @@ class PibtCoordinator:
         #: The places beside each robot's goal (see :meth:`_beside`).
         self._beside_of: list[list[int]] = [[] for _ in range(n)]
         self._has_beside = np.zeros(n, dtype=bool)
+        self._beside_rows = np.full((n, 1), -1, dtype=np.int64)
         self._clear = view.radius + float(view.radius.max(initial=0.0)) + self.params.release_gap
 
     # ----------------------------------------------------------------- one tick
@@ -202,23 +221,35 @@ class PibtCoordinator:
             place = self._goal_for(view.goals[i]) if known[i] else -1
             if place != self.goal_place[i]:
                 self.goal_place[i] = place
+                self._dist_row[i] = self._distances(place) if place >= 0 else 0
                 self.since[i] = view.time
                 self.routes[i] = {}
-            self._beside_of[i] = self._beside(int(i), view)
-            self._has_beside[i] = bool(self._beside_of[i])
+            beside = self._beside_of[i] = self._beside(int(i), view)
+            self._has_beside[i] = bool(beside)
+            if len(beside) > self._beside_rows.shape[1]:
+                grown = np.full((view.count, len(beside)), -1, dtype=np.int64)
+                grown[:, : self._beside_rows.shape[1]] = self._beside_rows
+                self._beside_rows = grown
+            self._beside_rows[i] = -1
+            self._beside_rows[i, : len(beside)] = beside
 
-    def _distances(self, goal: int) -> list[int]:
-        """Straight lanes from every place to ``goal`` as a plain list (see
-        Roadmap.distances; :data:`_FAR` where unreachable). A diagonal move that closes on
-        the goal along both axes gains two; moves are ranked by whole lanes, not metres, so
-        equally good moves tie and the free one is taken (ranked by metres, a dense fleet
-        pushed robots where a free place was as good: 2040 against 3804 orders an hour on
-        the roadmap alone at 100 robots on warehouse_shift)."""
-        got = self._hops.get(goal)
-        if got is None:
+    def _distances(self, goal: int) -> int:
+        """The row of the distance table that holds the straight lanes from every place to
+        ``goal`` (see Roadmap.distances; :data:`_FAR` where unreachable). A diagonal move
+        that closes on the goal along both axes gains two; moves are ranked by whole lanes,
+        not metres, so equally good moves tie and the free one is taken (ranked by metres, a
+        dense fleet pushed robots where a free place was as good: 2040 against 3804 orders
+        an hour on the roadmap alone at 100 robots on warehouse_shift)."""
+        row = self._row_of.get(goal)
+        if row is None:
+            row = self._row_of[goal] = len(self._row_of)
+            if row == len(self._table):
+                grown = np.zeros((max(16, 2 * row), self.roadmap.size), dtype=np.int64)
+                grown[:row] = self._table[:row]
+                self._table = grown
             d = self.roadmap.distances(goal)
-            got = self._hops[goal] = np.where(d >= 0, d, _FAR).tolist()
-        return got
+            self._table[row] = np.where(d >= 0, d, _FAR)
+        return row
 
     def _goal_for(self, xy: np.ndarray) -> int:
         """The place nearest a goal point (cached: goals are mostly stations)."""
@@ -238,38 +269,50 @@ class PibtCoordinator:
 
     # ----------------------------------------------------------------- PIBT
     def _plan(self, view: FleetView, target: np.ndarray, ready: np.ndarray) -> None:
-        """One PIBT step for the ready robots; the others stay where they are cleared to."""
+        """One PIBT step for the ready robots (:func:`~planners.coordination.pibt_search.
+        pibt_step`); the others stay where they are cleared to.
+
+        In priority order each robot takes its best place (nearest its goal in lanes, free
+        ones first, the next place of its route, straight on, then staying), pushing the
+        robot on it first; a robot keeps to the place it was cleared into unless it stands
+        in a mover's way and turns back along its one lane to a place less in the way; a
+        diagonal needs free corners and free flow; a dead end takes one robot at a time. A
+        robot at its goal stays and pushes the robots off the places beside it that it
+        must hold to drive onto a station off the roadmap."""
         n = view.count
-        self._target = target
-        self._speed = np.abs(view.speed)
+        holds = self.holds
         self._next = np.full(n, -1, dtype=np.int64)
         self._want = np.full(n, -1, dtype=np.int64)
         self._reserved = np.full(self.roadmap.size, FREE, dtype=np.int64)
-        self._on_stack = np.zeros(self.roadmap.size, dtype=bool)
         still = np.nonzero((target >= 0) & ~ready)[0]
         self._next[still] = target[still]
         self._reserved[target[still]] = still
-        self._zone_owner = self._zone_owners()
-        self._sparse = int(view.on_floor.sum()) < self.params.diagonal_sparse * self.roadmap.size
         self._bubble = self._mover_bubbles(view)
-        # Plain lists for the candidates' ranking, which reads them place by place.
-        self._holder_now = self.holds.holder.tolist()
         self._bubble_now = self._bubble.tolist()
         in_way = (self._bubble[np.maximum(target, 0)] == IN_WAY) & (target >= 0)
-        moving = ready & (((self.goal_place >= 0) & (self.goal_place != target)) | in_way)
+        heading_on = (self.goal_place >= 0) & (self.goal_place != target)
+        moving = ready & (heading_on | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
         # Robots in a person's or forklift's way clear it first, pushing others aside.
         priority = np.where(in_way, priority + 1e12, priority)
         at_goal = ready & (self.goal_place >= 0) & (self.goal_place == target)
-        beside = at_goal & self._has_beside
-        order = np.nonzero(moving | beside)[0]
-        for a in order[np.argsort(-priority[order], kind="stable")].tolist():
-            if self._next[a] >= 0:
-                continue
-            if moving[a]:
-                self._pibt(a)
-            else:
-                self._push_beside(a)
+        order = np.nonzero(moving | (at_goal & self._has_beside))[0]
+        order = order[np.argsort(-priority[order], kind="stable")]
+        route_next = np.full(n, -1, dtype=np.int64)
+        back = np.full(n, -1, dtype=np.int64)
+        for a in np.nonzero(moving & (self.goal_place >= 0))[0].tolist():
+            u = int(target[a])
+            route_next[a] = self._route(a, u, int(self.goal_place[a])).get(u, -1)
+        for a in np.nonzero(holds.counts == 2)[0].tolist():
+            back[a] = holds.held[a][0]
+        sparse = int(view.on_floor.sum()) < self.params.diagonal_sparse * self.roadmap.size
+        pibt_step(
+            order, moving, target, self.goal_place, self._dist_row, self._table, route_next,
+            self.heading, back, self._nb, self._corner_places, self._has_corners,
+            self._around, self._around_at, holds.holder, self._bubble, self.zone,
+            self._zone_owners(), self._beside_rows, sparse, self._next, self._want,
+            self._reserved,
+        )  # fmt: skip
         rest = np.nonzero(ready & (self._next < 0))[0]
         self._next[rest] = target[rest]
         self._reserved[target[rest]] = rest
@@ -287,98 +330,14 @@ class PibtCoordinator:
             self.params.mover_ahead, MOVER_SAMPLES, rm.size,
         )  # fmt: skip
 
-    def _zone_owners(self) -> dict[int, int]:
-        """The robot in each dead end that has one (-2: more than one)."""
-        owners: dict[int, int] = {}
+    def _zone_owners(self) -> np.ndarray:
+        """(Z,) the robot in each dead end (FREE: none, -2: more than one)."""
+        owners = np.full(self._zones, FREE, dtype=np.int64)
         holder = self.holds.holder
-        for p in np.nonzero((holder != FREE) & (self.zone >= 0))[0]:
+        for p in np.nonzero((holder != FREE) & (self.zone >= 0))[0].tolist():
             z, i = int(self.zone[p]), int(holder[p])
-            owners[z] = i if owners.get(z, i) == i else -2
+            owners[z] = i if owners[z] in (FREE, i) else -2
         return owners
-
-    def _pibt(self, a: int) -> bool:
-        """Give robot ``a`` its next place, pushing the robot on it first (priority
-        inheritance); False when every choice failed and ``a`` stays."""
-        u = int(self._target[a])
-        self._on_stack[u] = True
-        try:
-            for v in self._candidates(a, u):
-                if self._reserved[v] != FREE or (v != u and self._on_stack[v]):
-                    continue
-                corners = self._corners[u].get(v, ())
-                if corners and not self._diagonal_open(a, u, v, corners):
-                    continue
-                h = int(self.holds.holder[v])
-                if v != u and h == a and not self._retreat(a, u, v, corners):
-                    continue  # a robot keeps to the place it was cleared into
-                if v != u and h not in (FREE, a) and self._target[h] != v:
-                    continue  # a place behind a moving robot
-                if not self._zone_allows(a, u, v):
-                    continue
-                self._reserved[v] = a
-                self._next[a] = v
-                for c in corners:
-                    self._reserved[c] = a
-                if v != u and h not in (FREE, a) and self._next[h] < 0 and not self._pibt(h):
-                    for c in corners:
-                        if self._reserved[c] == a:
-                            self._reserved[c] = FREE
-                    continue
-                self._claim_zone(a, v)
-                return True
-            self._next[a] = u
-            self._reserved[u] = a
-            return False
-        finally:
-            self._on_stack[u] = False
-
-    def _retreat(self, a: int, u: int, v: int, corners: tuple[int, ...]) -> bool:
-        """A robot cleared into ``u`` in a person's or forklift's way may turn back along a
-        straight lane into ``v``, the place it still holds behind it, when ``v`` is less in
-        the way: a person walking toward a robot that may not turn back stands still in
-        front of it for good. Only a robot on the one lane between the two places it holds
-        turns back, so its way back is that lane."""
-        bubble = self._bubble_now
-        if corners or bubble[u] != IN_WAY or bubble[v] >= IN_WAY:
-            return False
-        return self.holds.held[a] == [v, u]
-
-    def _push_beside(self, a: int) -> None:
-        """Robot ``a`` stays on its goal place and pushes the robots off the places beside
-        it that it must hold to drive onto its station, as a robot pushes the one on the
-        place it wants. A robot waiting beside an off-roadmap station for the station's
-        place would otherwise wait for the robot on it, which waits for it to leave."""
-        u = int(self._target[a])
-        self._next[a] = u
-        self._reserved[u] = a
-        holder = self.holds.holder
-        others = [p for p in self._beside_of[a] if holder[p] != a and self._reserved[p] == FREE]
-        for p in others:
-            self._reserved[p] = a
-        self._on_stack[u] = True
-        try:
-            for p in others:
-                h = int(holder[p])
-                if h != FREE and self._next[h] < 0 and self._target[h] == p:
-                    self._pibt(h)
-        finally:
-            self._on_stack[u] = False
-
-    def _diagonal_open(self, a: int, u: int, v: int, corners: tuple[int, ...]) -> bool:
-        """Robot ``a`` may cut from ``u`` to ``v`` diagonally: the places beside the lane
-        are free, promised to nobody and not being left this tick, and, as the lane is
-        for free flow only, ``v`` is free and no other robot holds a place within
-        ``diagonal_quiet`` lattice steps of the lane (in traffic, the places a diagonal
-        holds are the ones robots pushed aside need)."""
-        holder = self._holder_now
-        if holder[v] != FREE:
-            return False
-        if not all(
-            holder[c] == FREE and self._reserved[c] == FREE and not self._on_stack[c]
-            for c in corners
-        ):
-            return False
-        return self._sparse or all(holder[p] in (FREE, a) for p in self._around[u][v])
 
     def _surroundings(self, u: int, v: int) -> list[int]:
         """The places within ``diagonal_quiet`` lattice steps of the lane from u to v."""
@@ -388,42 +347,6 @@ class PibtCoordinator:
         j0, j1 = min(cu[1], cv[1]) - q, max(cu[1], cv[1]) + q + 1
         ids = self.roadmap.ids[max(j0, 0) : j1, max(i0, 0) : i1].ravel()
         return ids[ids >= 0].tolist()
-
-    def _candidates(self, a: int, u: int) -> list[int]:
-        """The places ``a`` may take next, best first: nearest its goal, free ones first,
-        the next place of its route, straight on, then staying."""
-        nb = self._neighbours[u]
-        goal = int(self.goal_place[a])
-        holder, bubble = self._holder_now, self._bubble_now
-        if goal >= 0:
-            dist = self._distances(goal)
-            route_next = self._route(a, u, goal).get(u, -1)
-        else:
-            dist = self._no_goal
-            route_next = -1
-        heading = int(self.heading[a])
-        straight = nb[heading] if heading >= 0 else -1
-        # Ranked by (mover's way, lanes to go, taken, off the route, not straight on,
-        # staying), then in lane order; the place id last.
-        keyed = [
-            (bubble[v], dist[v], holder[v] not in (FREE, a), v != route_next, v != straight,
-             False, k, v)
-            for k, v in enumerate(nb)
-            if v >= 0
-        ]  # fmt: skip
-        if keyed:
-            # What the robot waits for: its best place as if no person were near.
-            self._want[a] = min(key[1:] for key in keyed)[-1]
-        else:
-            self._want[a] = -1
-        stay = dist[u] if goal >= 0 else 0
-        keyed.append(
-            (bubble[u], stay, holder[u] not in (FREE, a), u != route_next, u != straight, True,
-             len(nb), u)
-        )  # fmt: skip
-        # A robot never steps further into a mover's way than it stands.
-        here = bubble[u]
-        return [key[-1] for key in sorted(keyed) if key[0] <= here]
 
     def _route(self, a: int, u: int, goal: int) -> dict[int, int]:
         """Robot ``a``'s improved-A* route over the roadmap as place -> next place,
@@ -437,23 +360,11 @@ class PibtCoordinator:
         )
         route = {}
         if result.ok:
-            places = [self.roadmap.place_at((int(c[0]), int(c[1]))) for c in result.cells]
-            route = {p: q for p, q in itertools.pairwise(places)}
+            cells = np.asarray(result.cells, dtype=np.int64)
+            places = self.roadmap.ids[cells[:, 1], cells[:, 0]].tolist()
+            route = dict(itertools.pairwise(places))
         self.routes[a] = route
         return route
-
-    def _zone_allows(self, a: int, u: int, v: int) -> bool:
-        """A dead end takes one robot at a time (``a`` may move within its own)."""
-        z = int(self.zone[v])
-        if z < 0 or z == int(self.zone[u]):
-            return True
-        return self._zone_owner.get(z, a) == a
-
-    def _claim_zone(self, a: int, v: int) -> None:
-        """Robot ``a`` is going into ``v``'s dead end: nobody else may this tick."""
-        z = int(self.zone[v])
-        if z >= 0:
-            self._zone_owner[z] = a
 
     # ----------------------------------------------------------------- execution
     def _execute(self, view: FleetView, target: np.ndarray, ready: np.ndarray) -> CoordinationStep:
@@ -465,7 +376,11 @@ class PibtCoordinator:
         waiting = np.zeros(n, dtype=bool)
         nxt, tgt, goal_place = self._next.tolist(), target.tolist(), self.goal_place.tolist()
         holder = holds.holder
-        for a in np.nonzero(ready)[0].tolist():
+        # A robot that stays on its goal place (or without a goal), with nothing beside it
+        # to hold, has nothing to do or to wait for.
+        no_goal = (self.goal_place < 0) | (self.goal_place == target)
+        at_rest = (self._next == target) & no_goal & ~self._has_beside
+        for a in np.nonzero(ready & ~at_rest)[0].tolist():
             v, u = nxt[a], tgt[a]
             if v != u:
                 corners = self._corners[u].get(v, ())

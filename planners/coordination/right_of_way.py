@@ -19,6 +19,9 @@ class RightOfWayCoordinator:
         self.params = params or TrafficParams()
         self._rule: RightOfWay | None = None
 
+    def warm_up(self) -> None:
+        """Nothing is compiled."""
+
     def reset(self, view: FleetView) -> None:
         """No robot has waited yet."""
         self._rule = RightOfWay(self.params, view.count)

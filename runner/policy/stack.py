@@ -196,6 +196,7 @@ class PlannerStack:
         smoothing.warm_up()
         safety.warm_up()
         pilot_tick.warm_up()
+        self.coordinator.warm_up()
         for name in {c.global_planner for c in self.choices.values()}:
             make_planner(name).warm_up()
         seen = {(c.local_planner, p.spec.name): p for c, p in
