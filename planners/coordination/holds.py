@@ -136,37 +136,14 @@ class Holds:
         np.cumsum([len(h) for h in held], out=offsets[1:])
         flat = np.fromiter(itertools.chain.from_iterable(held), np.int64, int(offsets[-1]))
         keep = places_left_behind(flat, offsets, xy, clear, self.roadmap.centres)
-        if keep.all():
+        gone = np.nonzero(~keep)[0]
+        if len(gone) == 0:
             return
-        for k, i in enumerate(robots.tolist()):
-            s, e = int(offsets[k]), int(offsets[k + 1])
-            if keep[s:e].all():
-                continue
-            kept = [p for p, ok in zip(held[k], keep[s:e].tolist(), strict=True) if ok]
-            for p, ok in zip(held[k], keep[s:e].tolist(), strict=True):
-                if not ok:
-                    self.holder[p] = FREE
-            self.held[i] = kept
-            self.counts[i] = len(kept)
-
-    def release_pairs(self, robots: np.ndarray, xy: np.ndarray, clear: np.ndarray) -> None:
-        """:meth:`release_behind` at once for robots that hold two places (most that hold
-        more than one): the place behind goes once it is ``clear`` of the way from the
-        robot to its target."""
-        if len(robots) == 0:
-            return
-        c = self.roadmap.centres
-        first = np.array([self.held[i][0] for i in robots], dtype=np.int64)
-        a, b, p = xy[robots], c[self.targets[robots]], c[first]
-        ab = b - a
-        length2 = (ab * ab).sum(axis=1)
-        f = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.maximum(length2, 1e-300), 0)
-        f = np.clip(f, 0.0, 1.0)
-        gap = np.hypot(p[:, 0] - a[:, 0] - f * ab[:, 0], p[:, 1] - a[:, 1] - f * ab[:, 1])
-        for i, place in zip(robots[gap >= clear[robots]], first[gap >= clear[robots]], strict=True):
-            self.holder[place] = FREE
-            self.held[i].pop(0)
-            self.counts[i] = 1
+        self.holder[flat[gone]] = FREE
+        for k in np.unique(np.searchsorted(offsets, gone, side="right") - 1).tolist():
+            i, s, e = int(robots[k]), int(offsets[k]), int(offsets[k + 1])
+            self.held[i] = [p for p, ok in zip(held[k], keep[s:e].tolist(), strict=True) if ok]
+            self.counts[i] = len(self.held[i])
 
     def corridor(self, robot: int, xy: np.ndarray, goal: np.ndarray | None) -> np.ndarray:
         """(K, 2) the path the robot is cleared along: from where it is through the centres

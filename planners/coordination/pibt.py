@@ -200,10 +200,8 @@ class PibtCoordinator:
         holds = self.holds
         for i in np.nonzero(~view.on_floor & (holds.counts > 0))[0]:
             holds.release_all(int(i))
-        pairs = np.nonzero(view.on_floor & (holds.counts == 2))[0]
-        holds.release_pairs(pairs, view.xy, self._clear)
-        many = np.nonzero(view.on_floor & (holds.counts > 2))[0]
-        holds.release_behind_many(many, view.xy[many], self._clear[many])
+        behind = np.nonzero(view.on_floor & (holds.counts > 1))[0]
+        holds.release_behind_many(behind, view.xy[behind], self._clear[behind])
         for i in [k for k, side in enumerate(holds.side) if side]:
             holds.release_side(i, view.xy[i], float(self._clear[i]))
         self._update_goals(view)
@@ -300,9 +298,11 @@ class PibtCoordinator:
         order = order[np.argsort(-priority[order], kind="stable")]
         route_next = np.full(n, -1, dtype=np.int64)
         back = np.full(n, -1, dtype=np.int64)
+        routes, tgt, goal_place = self.routes, target.tolist(), self.goal_place.tolist()
         for a in np.nonzero(moving & (self.goal_place >= 0))[0].tolist():
-            u = int(target[a])
-            route_next[a] = self._route(a, u, int(self.goal_place[a])).get(u, -1)
+            u = tgt[a]
+            got = routes[a].get(u)
+            route_next[a] = self._route(a, u, goal_place[a]).get(u, -1) if got is None else got
         for a in np.nonzero(holds.counts == 2)[0].tolist():
             back[a] = holds.held[a][0]
         sparse = int(view.on_floor.sum()) < self.params.diagonal_sparse * self.roadmap.size

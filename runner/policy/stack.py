@@ -308,15 +308,16 @@ class PlannerStack:
         )  # fmt: skip
 
     def _coordinate(self, view: FleetView) -> CoordinationStep:
-        """The coordinator's decisions this tick; new corridors go to their pilots."""
+        """The coordinator's decisions this tick (timed: the coordinator's cost); new
+        corridors go to their pilots (their own planning)."""
         c0 = time.perf_counter()
         if not self._started:
             self.coordinator.reset(view)
             self._started = True
         plan = self.coordinator.step(view)
+        self.coordination_seconds += time.perf_counter() - c0
         for i, corridor in plan.corridors.items():
             self.pilots[self.ids[i]].follow(corridor)
-        self.coordination_seconds += time.perf_counter() - c0
         return plan
 
     def _watch(self, t: float, view: FleetView, waits_for: np.ndarray, fleet: np.ndarray) -> None:
