@@ -32,8 +32,6 @@ from worlds.world import World
 
 #: How far ahead on the global path (m) the local planner's target sits.
 LOOKAHEAD = 1.0
-#: Sensed points within this (m) of another robot's disc are that robot.
-ROBOT_POINT_MARGIN = 0.1
 #: Sensed points further apart than this along the scan belong to different obstacles.
 CLUSTER_GAP = 0.5
 #: Sensed points this close (m, beyond the robot's radius) to the path ahead block it ...
@@ -71,17 +69,6 @@ class Sensed:
         if keep.all():
             return self
         return Sensed(self.points[keep], self.clusters[keep], self.fresh)
-
-    def without(self, discs: np.ndarray, margin: float = ROBOT_POINT_MARGIN) -> Sensed:
-        """The points that are not on any of the discs (x, y, r): robots a coordinator
-        keeps apart are no obstacles to the local planner (the safety layer still sees
-        them)."""
-        if len(self.points) == 0 or len(discs) == 0:
-            return self
-        d = np.hypot(
-            self.points[:, None, 0] - discs[None, :, 0], self.points[:, None, 1] - discs[None, :, 1]
-        )
-        return self.only(~(d <= discs[None, :, 2] + margin).any(axis=1))
 
 
 @dataclass
@@ -283,10 +270,13 @@ class RobotPilot:
 
         The corridor runs between place centres the roadmap keeps clear of every mapped
         obstacle, so the potential field is repelled only by what the map does not hold
-        (people, forklifts, things left on the floor). Repelled by shelves and walls too,
-        robots at stations by a wall fell into the field's local minima, and its escape
-        modes drove them off their lanes into places other robots held (150 robots on
-        warehouse_shift: 116 orders in 4 minutes against 147 without)."""
+        (people, forklifts, things left on the floor, other robots). Repelled by shelves and
+        walls too, robots at stations by a wall fell into the field's local minima, and its
+        escape modes drove them off their lanes into places other robots held (150 robots
+        on warehouse_shift: 116 orders in 4 minutes against 147 without). Blind to other
+        robots, the field left braking for the robot ahead to the safety layer, which then
+        stopped robots 1.3 to 3 times as often, and the fleet served 19 to 40 % fewer
+        orders (warehouse_shift, 50 to 100 robots, 600 s)."""
         self.holding = False
         if self.path is None or not self.planning:
             return STOP

@@ -254,11 +254,10 @@ class PlannerStack:
             goal_xy = o["goal"].tolist()
             goal = (goal_xy[0], goal_xy[1])
             sensed = self._sensed(rid, info, int(pilot.spec.lidar.beams))
-            local = sensed.without(self._others(i, fleet)) if pilot.routed else sensed
             pilot.waiting = bool(waiting[i]) if waiting is not None else False
             if replan[i]:
                 pilot.find_another_way(t, pose, goal, sensed.points)
-            cmd = pilot.act(t, pose, velocity, goal, int(info["task"]), local, bool(holds[i]))
+            cmd = pilot.act(t, pose, velocity, goal, int(info["task"]), sensed, bool(holds[i]))
             actions[rid] = cmd
             if rid in self.safety:
                 guarded.append((rid, [*state, *vel], cmd, sensed))
@@ -333,10 +332,6 @@ class PlannerStack:
         for e in self.watch.update(t, waits, reasons, view.xy, view.busy & view.active):
             self.pilots[self.ids[e.robot]].emit(e.kind, t, e.detail)
 
-    def _others(self, i: int, fleet: np.ndarray) -> np.ndarray:
-        """(K, 3) the other robots on the floor within :data:`NEIGHBOUR_RANGE` as discs."""
-        return fleet[_near(i, fleet)][:, [0, 1, 4]]
-
     def _ahead(self, i: int, fleet: np.ndarray) -> int:
         """The nearest robot in front of robot ``i`` within :data:`SAFETY_WAIT_GAP`."""
         d = fleet[:, :2] - fleet[i, :2]
@@ -376,14 +371,6 @@ class PlannerStack:
                 self.pilots[rid].emit(verdict.kind, t, detail)
             self._last_intervention[rid] = verdict.kind
             actions[rid] = verdict.command
-
-
-def _near(i: int, fleet: np.ndarray) -> np.ndarray:
-    """(N,) the other robots on the floor within :data:`NEIGHBOUR_RANGE` of robot ``i``."""
-    d = np.hypot(fleet[:, 0] - fleet[i, 0], fleet[:, 1] - fleet[i, 1])
-    near = (d <= NEIGHBOUR_RANGE) & (fleet[:, 5] > 0)
-    near[i] = False
-    return near
 
 
 def coordinator_generator(seed: int) -> np.random.Generator:
