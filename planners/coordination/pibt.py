@@ -286,7 +286,6 @@ class PibtCoordinator:
         self._next[still] = target[still]
         self._reserved[target[still]] = still
         self._bubble = self._mover_bubbles(view)
-        self._bubble_now = self._bubble.tolist()
         in_way = (self._bubble[np.maximum(target, 0)] == IN_WAY) & (target >= 0)
         heading_on = (self.goal_place >= 0) & (self.goal_place != target)
         moving = ready & (heading_on | in_way)
@@ -403,7 +402,7 @@ class PibtCoordinator:
                 step.waits_for[a] = self._stuck_beside
                 continue
             want = v if v != u else int(self._want[a])
-            if want >= 0 and not (v == u and self._bubble_now[want]):
+            if want >= 0 and not (v == u and self._bubble[want]):
                 step.waits_for[a] = self._blocker(a, u, want)
         step.waiting = waiting
         step.corridors = self._corridors(view)
