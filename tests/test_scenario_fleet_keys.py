@@ -277,7 +277,7 @@ def test_warehouse_shift_loads_with_eighty_robots():
     sc = load("warehouse_shift").scenario
     assert len(sc.robots) == 80 and all(not r.tasks for r in sc.robots)
     assert sc.orders is not None and sc.orders.rate_per_hour == 6000
-    expected = ("right-of-way", "nearest-idle", "park")
+    expected = ("pibt", "nearest-idle", "park")
     assert (sc.coordination, sc.assign, sc.episode.on_done) == expected
     assert sc.episode.max_time == 1800 and sc.floor.size == (60.0, 40.0)
     assert sum(s.kind == "park" for s in sc.stations) == 20

@@ -27,7 +27,7 @@ warehouse:
 fleet: {count: 80, spec: diffbot, start: spread}
 orders: {rate_per_hour: 6000, pick: any, drop: any}
 assign: nearest-idle
-coordination: right-of-way  # none | right-of-way | pibt (see docs/scenarios.md)
+coordination: pibt  # none | right-of-way | pibt (see docs/scenarios.md)
 
 moving:
   - name: person_1
