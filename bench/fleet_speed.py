@@ -202,8 +202,11 @@ def stages(tree: Tree, count: int, horizon: float, folder: Path) -> Stages:
 def checkout(ref: str) -> Iterator[Path]:
     """A temporary git worktree of ``ref``, removed afterwards."""
     folder = Path(tempfile.mkdtemp(prefix="aisle-before-"))
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(folder), ref],
-                   check=True, capture_output=True)  # fmt: skip
+    made = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(folder),
+                           ref], check=False, capture_output=True)  # fmt: skip
+    if made.returncode != 0:
+        folder.rmdir()
+        raise SystemExit(f"--before {ref}: not a revision of this repository")
     try:
         yield folder
     finally:
