@@ -223,6 +223,25 @@ def test_a_robot_pushed_out_of_the_way_keeps_to_its_new_place(corridor) -> None:
         assert coord.holds.target(1) == row[2]
 
 
+def test_a_robot_driving_onto_its_goal_is_not_pushed_off_it(corridor) -> None:
+    rm = corridor
+    row = _row(rm)
+    # Robot 1 is 0.4 m short of its goal, on the place it is cleared to; robot 0, on the
+    # place behind, has a goal beyond it. Once robot 1 is there it may be pushed on.
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    short = rm.centres[row[2]] - np.array([0.4, 0.0])
+    goals = [rm.centres[row[-1]], rm.centres[row[2]]]
+    view = _view([rm.centres[row[1]], short], goals)
+    coord.reset(view)
+    for _ in range(3):
+        step = coord.step(view)
+        assert coord.holds.target(1) == row[2], "robot 1 was pushed off its goal"
+        assert step.waiting[0] and step.waits_for[0] == 1
+    view = _view([rm.centres[row[1]], rm.centres[row[2]]], goals)
+    coord.step(view)
+    assert coord.holds.target(1) == row[3], "robot 1, on its goal, was not pushed on"
+
+
 def test_a_robot_at_a_station_off_the_roadmap_holds_the_places_it_reaches_into(
     open_floor,
 ) -> None:

@@ -10,18 +10,20 @@ roadmap whose lanes all lie on cycles.
 
 Robots drive continuously, so a step is taken only by the robots that are *ready*: within
 their braking distance of the last place they are cleared to. The rest hold their places and
-cannot be pushed, and a robot never turns back into a place it is leaving: a robot pushed
-aside keeps to the place it was pushed into (turning back while it turned on the spot undid
-the push, and the two robots stood each wanting the other's place). The one exception is a
-robot cleared into a person's way, which may turn back out of it. A robot is cleared into
-a place only once that place is free (see :mod:`planners.coordination.holds`) and a push
-never closes a cycle (no rotations), so a clearance never waits on a ring of clearances:
-robots on the roadmap cannot meet. That does not make waiting cycle-free: two robots that
-each want the other's place while every way round is taken both stay, until priorities or
-their neighbours change. The wait-for graph (:mod:`planners.coordination.waitfor`) reports
-such standoffs, and on warehouse_shift some are still open when an episode ends. Dead ends
-(places beyond a lane on no cycle, where PIBT's guarantee fails) are entered by one robot at
-a time.
+cannot be pushed, nor can a robot driving onto its goal's place: pushed off it short of the
+goal, it had to come back (at 100 robots on warehouse_shift, 1700 orders an hour against
+1474 when it could be pushed). A robot never turns back into a place it is leaving: a robot
+pushed aside keeps to the place it was pushed into (turning back while it turned on the spot
+undid the push, and the two robots stood each wanting the other's place). The one exception
+is a robot cleared into a person's way, which may turn back out of it. A robot is cleared
+into a place only once that place is free (see :mod:`planners.coordination.holds`) and a
+push never closes a cycle (no rotations), so a clearance never waits on a ring of
+clearances: robots on the roadmap cannot meet. That does not make waiting cycle-free: two
+robots that each want the other's place while every way round is taken both stay, until
+priorities or their neighbours change. The wait-for graph
+(:mod:`planners.coordination.waitfor`) reports such standoffs, and on warehouse_shift some
+are still open when an episode ends. Dead ends (places beyond a lane on no cycle, where
+PIBT's guarantee fails) are entered by one robot at a time.
 
 Diagonal lanes cut the staircase a rectilinear roadmap makes of open floor, but a robot on
 one passes closer than two radii to the places at its corners: it holds them while it
@@ -51,7 +53,7 @@ from planners.coordination.kernels import mover_bubbles
 from planners.coordination.pibt_search import pibt_step
 from planners.registry import make_planner
 from worlds.errors import AisleError
-from worlds.roadmap import Roadmap, dead_ends
+from worlds.roadmap import ON_PLACE, Roadmap, dead_ends
 
 #: Sorts after every reachable distance.
 _FAR = 1 << 30
@@ -282,11 +284,17 @@ class PibtCoordinator:
         self._next = np.full(n, -1, dtype=np.int64)
         self._want = np.full(n, -1, dtype=np.int64)
         self._reserved = np.full(self.roadmap.size, FREE, dtype=np.int64)
-        still = np.nonzero((target >= 0) & ~ready)[0]
-        self._next[still] = target[still]
-        self._reserved[target[still]] = still
         self._bubble = self._mover_bubbles(view)
         in_way = (self._bubble[np.maximum(target, 0)] == IN_WAY) & (target >= 0)
+        # A robot driving onto its goal place is not pushed off it: it is about to arrive
+        # and take its next goal. One already there (or one that must hold places beside
+        # its station first) may be pushed, and one in a mover's way clears it.
+        arriving = ready & (self.goal_place >= 0) & (self.goal_place == target)
+        arriving &= ~in_way & ~self._has_beside
+        arriving &= np.hypot(*(view.xy - view.goals).T) > ON_PLACE
+        still = np.nonzero((target >= 0) & (~ready | arriving))[0]
+        self._next[still] = target[still]
+        self._reserved[target[still]] = still
         heading_on = (self.goal_place >= 0) & (self.goal_place != target)
         moving = ready & (heading_on | in_way)
         priority = np.where(view.busy, view.time - self.since, -1e9) + self.tie
