@@ -227,17 +227,30 @@ def test_a_robot_driving_onto_its_goal_is_not_pushed_off_it(corridor) -> None:
     rm = corridor
     row = _row(rm)
     # Robot 1 is 0.4 m short of its goal, on the place it is cleared to; robot 0, on the
-    # place behind, has a goal beyond it. Once robot 1 is there it may be pushed on.
+    # place behind, has a goal beyond it.
     coord = PibtCoordinator(rm, np.random.default_rng(0))
     short = rm.centres[row[2]] - np.array([0.4, 0.0])
     goals = [rm.centres[row[-1]], rm.centres[row[2]]]
-    view = _view([rm.centres[row[1]], short], goals)
-    coord.reset(view)
-    for _ in range(3):
+    for t in (0.0, 1.0, coord.params.arrive_s):
+        view = _view([rm.centres[row[1]], short], goals, time=t)
+        if t == 0.0:
+            coord.reset(view)
         step = coord.step(view)
         assert coord.holds.target(1) == row[2], "robot 1 was pushed off its goal"
         assert step.waiting[0] and step.waits_for[0] == 1
-    view = _view([rm.centres[row[1]], rm.centres[row[2]]], goals)
+    # Held up short of its goal for longer than that, it is pushed on like any robot.
+    coord.step(_view([rm.centres[row[1]], short], goals, time=coord.params.arrive_s + 0.5))
+    assert coord.holds.target(1) == row[3], "robot 1, held up short of its goal, stayed"
+
+
+def test_a_robot_on_its_goal_is_pushed_on(corridor) -> None:
+    rm = corridor
+    row = _row(rm)
+    coord = PibtCoordinator(rm, np.random.default_rng(0))
+    view = _view(
+        [rm.centres[row[1]], rm.centres[row[2]]], [rm.centres[row[-1]], rm.centres[row[2]]]
+    )
+    coord.reset(view)
     coord.step(view)
     assert coord.holds.target(1) == row[3], "robot 1, on its goal, was not pushed on"
 

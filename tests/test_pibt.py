@@ -94,7 +94,8 @@ def test_same_seed_same_moves(roadmap) -> None:
 @pytest.mark.parametrize(
     ("field", "value"),
     [("ready_margin", -0.1), ("mover_gap", float("nan")), ("diagonal_sparse", -0.01),
-     ("diagonal_sparse", float("inf")), ("diagonal_quiet", -1), ("diagonal_quiet", 1.5)],
+     ("diagonal_sparse", float("inf")), ("diagonal_quiet", -1), ("diagonal_quiet", 1.5),
+     ("arrive_s", -1.0)],
 )  # fmt: skip
 def test_parameters_that_make_no_rule_are_refused_by_name(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=f"PibtParams.{field} "):

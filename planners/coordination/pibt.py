@@ -90,10 +90,20 @@ class PibtParams:
     #: leave them when they can (a mover gives way to robots, so robots clear its way).
     mover_gap: float = 0.5
     mover_ahead: float = 1.5
+    #: A robot driving onto its goal's place is not pushed off it for this long (s) from
+    #: when it is ready there; one still short of its goal after that may be pushed again.
+    arrive_s: float = 3.0
 
     def __post_init__(self) -> None:
         """Refuse values that make no rule, naming the field."""
-        for name in ("ready_margin", "release_gap", "mover_gap", "mover_ahead", "diagonal_sparse"):
+        for name in (
+            "ready_margin",
+            "release_gap",
+            "mover_gap",
+            "mover_ahead",
+            "diagonal_sparse",
+            "arrive_s",
+        ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"PibtParams.{name} must be a number >= 0, got {v!r}")
@@ -188,6 +198,7 @@ class PibtCoordinator:
             if place >= 0:
                 self.holds.grant(int(i), int(place))
         self._given = np.full(n, -1, dtype=np.int64)
+        self._arriving_since = np.full(n, np.inf)
         self._known = np.zeros(n, dtype=bool)
         self._goals = np.full((n, 2), np.nan)
         #: The places beside each robot's goal (see :meth:`_beside`).
@@ -288,10 +299,15 @@ class PibtCoordinator:
         in_way = (self._bubble[np.maximum(target, 0)] == IN_WAY) & (target >= 0)
         # A robot driving onto its goal place is not pushed off it: it is about to arrive
         # and take its next goal. One already there (or one that must hold places beside
-        # its station first) may be pushed, and one in a mover's way clears it.
+        # its station first) may be pushed, and one in a mover's way clears it; so may one
+        # that has not arrived within ``arrive_s`` (held up, it would hold others up).
         arriving = ready & (self.goal_place >= 0) & (self.goal_place == target)
         arriving &= ~in_way & ~self._has_beside
         arriving &= np.hypot(*(view.xy - view.goals).T) > ON_PLACE
+        self._arriving_since = np.where(
+            arriving, np.minimum(self._arriving_since, view.time), np.inf
+        )
+        arriving &= view.time - self._arriving_since <= self.params.arrive_s
         still = np.nonzero((target >= 0) & (~ready | arriving))[0]
         self._next[still] = target[still]
         self._reserved[target[still]] = still
