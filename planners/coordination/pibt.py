@@ -10,17 +10,17 @@ roadmap whose lanes all lie on cycles.
 
 Robots drive continuously, so a step is taken only by the robots that are *ready*: within
 their braking distance of the last place they are cleared to. The rest hold their places and
-cannot be pushed, nor can a robot driving onto its goal's place: pushed off it short of the
-goal, it had to come back (at 100 robots on warehouse_shift, 1700 orders an hour against
-1474 when it could be pushed). A robot never turns back into a place it is leaving: a robot
-pushed aside keeps to the place it was pushed into (turning back while it turned on the spot
-undid the push, and the two robots stood each wanting the other's place). The one exception
-is a robot cleared into a person's way, which may turn back out of it. A robot is cleared
-into a place only once that place is free (see :mod:`planners.coordination.holds`) and a
-push never closes a cycle (no rotations), so a clearance never waits on a ring of
-clearances: robots on the roadmap cannot meet. That does not make waiting cycle-free: two
-robots that each want the other's place while every way round is taken both stay, until
-priorities or their neighbours change. The wait-for graph
+cannot be pushed, nor can a robot driving onto its goal's place, for its first ``arrive_s``
+there: pushed off it short of the goal, it had to come back (at 100 robots on
+warehouse_shift, 1700 orders an hour against 1474 when it could be pushed). A robot never
+turns back into a place it is leaving: a robot pushed aside keeps to the place it was pushed
+into (turning back while it turned on the spot undid the push, and the two robots stood each
+wanting the other's place). The one exception is a robot cleared into a person's way, which
+may turn back out of it. A robot is cleared into a place only once that place is free (see
+:mod:`planners.coordination.holds`) and a push never closes a cycle (no rotations), so a
+clearance never waits on a ring of clearances: robots on the roadmap cannot meet. That does
+not make waiting cycle-free: two robots that each want the other's place while every way
+round is taken both stay, until priorities or their neighbours change. The wait-for graph
 (:mod:`planners.coordination.waitfor`) reports such standoffs, and on warehouse_shift some
 are still open when an episode ends. Dead ends (places beyond a lane on no cycle, where
 PIBT's guarantee fails) are entered by one robot at a time.
