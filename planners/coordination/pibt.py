@@ -12,7 +12,7 @@ Robots drive continuously, so a step is taken only by the robots that are *ready
 their braking distance of the last place they are cleared to. The rest hold their places and
 cannot be pushed, nor can a robot driving onto its goal's place, for its first ``arrive_s``
 there: pushed off it short of the goal, it had to come back (at 100 robots on
-warehouse_shift, 1700 orders an hour against 1474 when it could be pushed). A robot never
+warehouse_shift, 1776 orders an hour against 1474 when it could be pushed). A robot never
 turns back into a place it is leaving: a robot pushed aside keeps to the place it was pushed
 into (turning back while it turned on the spot undid the push, and the two robots stood each
 wanting the other's place). The one exception is a robot cleared into a person's way, which
